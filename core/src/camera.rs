@@ -1,0 +1,266 @@
+//! Stage 2: the look-at camera and the pinhole projection.
+
+use crate::fixmath::normalize_q30_i64;
+use crate::scene::{Lens, Position, MAX_COORD, MAX_IMAGE_DIM};
+use crate::Error;
+
+/// A look-at camera: the eye and the orthonormal basis `r, u, f` in Q1.30.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Camera {
+    eye: Position,
+    /// Rows `r`, `u`, `f`, each a unit vector in Q1.30.
+    basis: [[i32; 3]; 3],
+    near: i32,
+}
+
+/// The default near-plane distance in grid units: 2^12, that is 2^-16 of the largest
+/// coordinate magnitude of a scene that fills its grid.
+pub const DEFAULT_NEAR: i32 = 1 << 12;
+
+impl Camera {
+    /// `f = normalize(target - eye)`, `u = normalize(up - (up.f) f)`, `r = f x u`.
+    ///
+    /// `eye` must lie within the grid (±`MAX_COORD`); `target` and `up` may be any `i32`
+    /// vectors (only their directions from the eye matter). `near` is the near-plane distance in
+    /// grid units. Errors: `eye == target`, `up` zero or exactly parallel to the view direction
+    /// (tested exactly, in integers; a nearly parallel `up` is valid), `near <= 0`.
+    ///
+    /// ```
+    /// use fixshade_core::Camera;
+    /// let cam = Camera::look_at([0, 0, 1000], [0, 0, 0], [0, 1, 0], 1).unwrap();
+    /// assert_eq!(cam.to_camera([0, 0, 0]), [0, 0, 1000]);
+    /// assert_eq!(cam.to_camera([7, 0, 1000]), [7, 0, 0]);
+    /// ```
+    pub fn look_at(eye: Position, target: Position, up: [i32; 3], near: i32) -> Result<Camera, Error> {
+        if eye.iter().any(|c| c.unsigned_abs() > MAX_COORD as u32) {
+            return Err(Error::CoordinateOutOfRange { vertex: usize::MAX });
+        }
+        if near <= 0 {
+            return Err(Error::BadNearPlane);
+        }
+        let d = [0, 1, 2].map(|k| target[k] as i64 - eye[k] as i64); // |d_k| < 2^32
+        let f = normalize_q30_i64(d).ok_or(Error::EyeAtLookAt)?;
+        // u is parallel to d x (up x d) = up (d.d) - d (up.d): exact in i128 (|d| < 2^32,
+        // |up| <= 2^31: d.d < 2^66, up.d < 2^65, each product < 2^98).
+        let d128 = d.map(|c| c as i128);
+        let up128 = up.map(|c| c as i128);
+        let dd: i128 = d128.iter().map(|c| c * c).sum();
+        let ud: i128 = (0..3).map(|k| up128[k] * d128[k]).sum();
+        let u_raw: [i128; 3] = [0, 1, 2].map(|k| up128[k] * dd - d128[k] * ud);
+        let max = u_raw.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
+        if max == 0 {
+            return Err(Error::UpParallelToView);
+        }
+        // Bring to below 2^62 before the i64 normalization (keeps 62 significant bits).
+        let bits = 128 - max.leading_zeros();
+        let sh = bits.saturating_sub(62);
+        let u = normalize_q30_i64(u_raw.map(|c| (c >> sh) as i64)).ok_or(Error::UpParallelToView)?;
+        // r = f x u; both unit in Q1.30, products in Q2.60 (< 2^61), differences < 2^62.
+        let cross = |a: [i32; 3], b: [i32; 3]| -> [i64; 3] {
+            let m = |i: usize, j: usize| a[i] as i64 * b[j] as i64;
+            [m(1, 2) - m(2, 1), m(2, 0) - m(0, 2), m(0, 1) - m(1, 0)]
+        };
+        let r = normalize_q30_i64(cross(f, u)).ok_or(Error::UpParallelToView)?;
+        Ok(Camera {
+            eye,
+            basis: [r, u, f],
+            near,
+        })
+    }
+
+    /// The near-plane distance, in grid units.
+    pub fn near(&self) -> i32 {
+        self.near
+    }
+
+    /// The eye position.
+    pub fn eye(&self) -> Position {
+        self.eye
+    }
+
+    /// Camera coordinates of a grid position: `(r.(p-eye), u.(p-eye), f.(p-eye))`, rounded.
+    ///
+    /// `p` and the eye lie within ±2^28, so `|p - eye| < 2^29.8` and every camera coordinate
+    /// fits `i32` (below 2^30); the dot products are below 2^61 in `i64`.
+    #[inline]
+    pub fn to_camera(&self, p: Position) -> [i32; 3] {
+        let q = [0, 1, 2].map(|k| p[k] as i64 - self.eye[k] as i64);
+        self.basis.map(|row| {
+            let dot = row[0] as i64 * q[0] + row[1] as i64 * q[1] + row[2] as i64 * q[2];
+            ((dot + (1 << 29)) >> 30) as i32
+        })
+    }
+}
+
+/// Sub-pixel bits of screen coordinates: positions are in Q.8 pixels.
+pub const SUBPIXEL_BITS: u32 = 8;
+/// Half-width of the guard band, in pixels from the image centre: geometry beyond it is clipped
+/// in camera space, so every screen coordinate stays below 2^15 pixels (2^23 in Q.8).
+pub const GUARD_BAND: i64 = 1 << 14;
+
+/// The pinhole projection onto an image of `width x height` pixels:
+/// `px = (focal x / z + W/2) N / W`, `py = (H/2 - focal y / z) M / H`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Projection {
+    /// Pixels per unit of `x/z`, Q16.16 (`focal * N / W`), below 2^31.
+    kx: i64,
+    /// Pixels per unit of `y/z`, Q16.16.
+    ky: i64,
+    width: u16,
+    height: u16,
+}
+
+impl Projection {
+    /// Checks the lens and the image size (1..=`MAX_IMAGE_DIM` each way).
+    pub fn new(lens: &Lens, width: usize, height: usize) -> Result<Projection, Error> {
+        if width == 0 || height == 0 || width > MAX_IMAGE_DIM as usize || height > MAX_IMAGE_DIM as usize {
+            return Err(Error::BadImageSize { width, height });
+        }
+        let (f, sw, sh) = (
+            lens.focal.to_bits() as u64,
+            lens.sensor_width.to_bits() as u64,
+            lens.sensor_height.to_bits() as u64,
+        );
+        if f == 0 || sw == 0 || sh == 0 {
+            return Err(Error::BadLens);
+        }
+        // f < 2^32, pixels <= 2^13: (f * pixels) << 16 < 2^61.
+        let kx = ((f * width as u64) << 16) / sw;
+        let ky = ((f * height as u64) << 16) / sh;
+        if kx >= 1 << 31 || ky >= 1 << 31 || kx == 0 || ky == 0 {
+            return Err(Error::BadLens);
+        }
+        Ok(Projection {
+            kx: kx as i64,
+            ky: ky as i64,
+            width: width as u16,
+            height: height as u16,
+        })
+    }
+
+    /// Image width in pixels.
+    pub fn width(&self) -> usize {
+        self.width as usize
+    }
+    /// Image height in pixels.
+    pub fn height(&self) -> usize {
+        self.height as usize
+    }
+
+    /// The six clip-plane functions of a camera-space point, each `>= 0` inside: near
+    /// (`z - near`), then the guard band left, right, top, bottom (`G z ± k x` in Q16 pixels).
+    /// Every value is below 2^62 in magnitude (`k < 2^31`, coordinates below 2^30).
+    #[inline]
+    pub(crate) fn plane_values(&self, c: [i32; 3], near: i32) -> [i64; 5] {
+        let (x, y, z) = (c[0] as i64, c[1] as i64, c[2] as i64);
+        let gz = (GUARD_BAND << 16) * z; // < 2^60
+        [
+            z - near as i64,
+            gz + self.kx * x,
+            gz - self.kx * x,
+            gz - self.ky * y,
+            gz + self.ky * y,
+        ]
+    }
+
+    /// Outcode: bit `k` set when plane `k` is violated.
+    #[inline]
+    pub(crate) fn outcode(&self, c: [i32; 3], near: i32) -> u8 {
+        let v = self.plane_values(c, near);
+        let mut code = 0;
+        for (k, value) in v.iter().enumerate() {
+            if *value < 0 {
+                code |= 1 << k;
+            }
+        }
+        code
+    }
+
+    /// Screen position in Q.8 pixels of a camera-space point inside all clip planes
+    /// (`z >= near > 0` and within the guard band, so `|k x / z| <= 2^14` pixels).
+    #[inline]
+    pub(crate) fn to_screen(&self, c: [i32; 3]) -> [i32; 2] {
+        let (x, y, z) = (c[0] as i64, c[1] as i64, c[2] as i64);
+        // k x / z in Q.8 = (k x) / (z << 8): k x < 2^61, z << 8 < 2^38.
+        let den = z << 8;
+        let sx = div_round(self.kx * x, den);
+        let sy = div_round(self.ky * y, den);
+        let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
+        let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
+        // |s| <= 2^22 and the centre below 2^20: the sums fit i32.
+        [(cx + sx) as i32, (cy - sy) as i32]
+    }
+}
+
+/// `a / b` rounded to nearest (halves away from zero), `b > 0`.
+#[inline]
+fn div_round(a: i64, b: i64) -> i64 {
+    if a >= 0 {
+        (a + b / 2) / b
+    } else {
+        -((-a + b / 2) / b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fixed::types::U16F16;
+
+    #[test]
+    fn look_at_axes() {
+        let cam = Camera::look_at([0, 0, 1000], [0, 0, 0], [0, 1, 0], 1).unwrap();
+        assert_eq!(cam.basis, [[1 << 30, 0, 0], [0, 1 << 30, 0], [0, 0, -(1 << 30)]]);
+        assert_eq!(cam.to_camera([0, 50, 0]), [0, 50, 1000]);
+        // Seen from -z, world +x is on the camera's left.
+        let cam = Camera::look_at([0, 0, -1000], [0, 0, 0], [0, 1, 0], 1).unwrap();
+        assert_eq!(cam.to_camera([10, 0, 0]), [-10, 0, 1000]);
+    }
+
+    #[test]
+    fn up_is_orthogonalized() {
+        // Up tilted toward the view direction still gives u perpendicular to f.
+        let cam = Camera::look_at([0, 0, 1000], [0, 0, 0], [0, 1, 5], 1).unwrap();
+        assert_eq!(cam.basis[1], [0, 1 << 30, 0]);
+    }
+
+    #[test]
+    fn camera_errors() {
+        assert_eq!(Camera::look_at([1, 2, 3], [1, 2, 3], [0, 1, 0], 1), Err(Error::EyeAtLookAt));
+        assert_eq!(
+            Camera::look_at([0, 0, 10], [0, 0, 0], [0, 0, 7], 1),
+            Err(Error::UpParallelToView)
+        );
+        assert_eq!(
+            Camera::look_at([0, 0, 10], [0, 0, 0], [0, 0, 0], 1),
+            Err(Error::UpParallelToView)
+        );
+        assert_eq!(Camera::look_at([0, 0, 10], [0, 0, 0], [0, 1, 0], 0), Err(Error::BadNearPlane));
+        // Nearly parallel is valid: 1 part in 2^30.
+        let cam = Camera::look_at([0, 0, 1 << 28], [0, 0, 0], [1, 0, 1 << 30], 1).unwrap();
+        assert_eq!(cam.basis[1], [1 << 30, 0, 0]);
+    }
+
+    #[test]
+    fn projection_maps_sensor_to_pixels() {
+        let lens = Lens {
+            focal: U16F16::from_num(1),
+            sensor_width: U16F16::from_num(2),
+            sensor_height: U16F16::from_num(2),
+        };
+        let p = Projection::new(&lens, 100, 50).unwrap();
+        // Centre of the image.
+        assert_eq!(p.to_screen([0, 0, 10]), [50 * 256, 25 * 256]);
+        // x/z = 1 reaches the right sensor edge: px = (1 + 1) * 100 / 2 = 100.
+        assert_eq!(p.to_screen([10, 0, 10]), [100 * 256, 25 * 256]);
+        // y/z = 1 reaches the top edge: py = 0.
+        assert_eq!(p.to_screen([0, 10, 10]), [50 * 256, 0]);
+        assert!(Projection::new(&lens, 0, 5).is_err());
+        assert!(Projection::new(&lens, 8193, 5).is_err());
+        let bad = Lens {
+            focal: U16F16::ZERO,
+            ..lens
+        };
+        assert_eq!(Projection::new(&bad, 10, 10), Err(Error::BadLens));
+    }
+}

@@ -1,0 +1,109 @@
+//! # fixshade-core
+//!
+//! A `no_std`, heap-free, fixed-point renderer of lit triangle meshes (Phong light model,
+//! Gouraud and Phong shading) into a caller-provided framebuffer. The frame path uses only
+//! integer arithmetic, so a scene gives the same pixels, bit for bit, on a desktop and on a
+//! Cortex-M0.
+//!
+//! ## Pipeline (one module per stage)
+//! 1. [`normals`]: vertex normals from face normals ([`vertex_normals`]);
+//! 2. [`camera`]: the look-at camera ([`Camera::look_at`]) and the pinhole projection;
+//! 3. [`vertex`]: each vertex transformed once per frame (and lit, for Gouraud);
+//! 4. [`clip`]: near-plane and guard-band clipping;
+//! 5. [`raster`]: scanline filling with exact edges and interpolation planes;
+//! 6. [`fragment`]: depth test, then the light formula or the interpolated colour.
+//!
+//! [`Frame`] runs stage 3 once and stages 4-6 for any band of rows.
+//!
+//! ## Rendering contract
+//! 1. Camera: `f = normalize(lookat - eye)`, `u = normalize(up - (up.f) f)`, `r = f x u`.
+//!    Camera coordinates of `p`: `x = r.(p-eye)`, `y = u.(p-eye)`, `z = f.(p-eye)`; `z > 0` is
+//!    in front. `eye == lookat`, or `up` parallel to `f`, is an error.
+//! 2. Pinhole: `xs = focal*x/z`, `ys = focal*y/z`. A sensor of width W and height H, centred on
+//!    the axis, maps onto N columns and M rows: `px = (xs + W/2)*N/W`, `py = (H/2 - ys)*M/H`.
+//!    Pixel (i, j) covers [i, i+1) x [j, j+1); its centre is (i+0.5, j+0.5); row 0 is the top.
+//! 3. Coverage: a triangle draws the pixels whose centres lie inside it; centres exactly on an
+//!    edge follow the top-left rule, so two triangles sharing an edge never both draw a pixel
+//!    and never both miss one. No culling by default ([`Culling::BackFaces`] is an option).
+//! 4. Visibility: the smallest camera depth z wins. Triangles crossing the near plane are
+//!    clipped, never dropped whole or wrapped around.
+//! 5. Attributes are interpolated perspective-correctly.
+//! 6. Normals: face normal `normalize((B-A) x (C-A))`; vertex normal = normalized sum of the
+//!    face normals of its triangles; a zero-area triangle adds nothing; a vertex whose sum is
+//!    zero gets the zero normal (lit by ambient light only).
+//! 7. Light, per colour channel: `I = ka*Ia + sum over lights of
+//!    C*Il*(kd*max(0, N.L) + ks*[N.L > 0]*max(0, R.V)^n)`, with C the vertex colour,
+//!    `L = normalize(light - P)`, `V = normalize(eye - P)`, `R = 2N(N.L) - L`; clamped to
+//!    [0, 1]; the 8-bit value is `round(255*I)`. A light exactly at P gives P no diffuse or
+//!    specular light; `0^0 = 1`.
+//! 8. Gouraud: I at each vertex (its position, normal, colour), clamped there, then
+//!    interpolated. Phong: N, P and C interpolated to the pixel, N renormalized, I computed
+//!    there.
+//! 9. Where nothing is drawn: the background colour.
+//!
+//! ## Conventions and limits
+//! - Positions are `i32` grid units within ±2^28 ([`MAX_COORD`]); the host chooses the grid so
+//!   the scene fills it (the image does not depend on the scene's uniform scale). Lights are
+//!   `i64` within ±2^60. The near plane is [`Camera::near`] grid units (default 2^12).
+//! - Geometry beyond a guard band of 2^14 pixels from the image centre is clipped, so screen
+//!   coordinates stay below 2^15 pixels; they carry 8 sub-pixel bits.
+//! - Depth is `2^30 z0 / z` in a `u32` buffer (larger is nearer; 0 is empty).
+//! - Perspective weights keep 15 bits within each triangle: where one corner is over 2^15 times
+//!   deeper than another, attributes near the far corner lose precision.
+//!
+//! ## No panics
+//! Every entry point checks its input (lengths, indices, coordinate and light bounds, image
+//! size, lens, camera) and returns an [`Error`]; after that, every index is in bounds by
+//! construction and every arithmetic step is in range by the bound stated beside it (the tests
+//! run with overflow checks on), saturating on purpose where it says so.
+#![no_std]
+#![deny(missing_docs)]
+#![forbid(unsafe_code)]
+
+pub mod camera;
+mod clip;
+mod error;
+pub mod fixmath;
+mod fragment;
+mod light;
+pub mod normals;
+pub mod raster;
+mod render;
+mod scene;
+pub mod vertex;
+
+pub use camera::{Camera, Projection, DEFAULT_NEAR};
+pub use error::{BufferKind, Error};
+pub use normals::vertex_normals;
+pub use render::{Frame, Scene, DEPTH_ONE};
+pub use scene::{
+    Color, Components, Culling, Lens, Light, Material, Mesh, Normal, Options, Position, Shading,
+    VertexIndex, MAX_COORD, MAX_IMAGE_DIM, MAX_LIGHTS, MAX_LIGHT_COORD,
+};
+pub use vertex::ProjectedVertex;
+
+pub use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888};
+pub use fixed;
+
+use embedded_graphics_core::draw_target::DrawTarget;
+use embedded_graphics_core::prelude::{Point, Size};
+use embedded_graphics_core::primitives::Rectangle;
+
+/// Sends a rendered band (`colors`, `width` pixels per row, starting at row `first_row`) to an
+/// embedded-graphics draw target with one `fill_contiguous`, as a display driver takes it.
+pub fn draw_band<D: DrawTarget>(
+    target: &mut D,
+    colors: &[D::Color],
+    width: usize,
+    first_row: usize,
+) -> Result<(), D::Error> {
+    if width == 0 {
+        return Ok(());
+    }
+    let rows = colors.len() / width;
+    let area = Rectangle::new(
+        Point::new(0, first_row as i32),
+        Size::new(width as u32, rows as u32),
+    );
+    target.fill_contiguous(&area, colors.iter().copied())
+}

@@ -1,0 +1,211 @@
+//! The light formula (contract rule 7), shared by the vertex stage (Gouraud) and the fragment
+//! stage (Phong).
+//!
+//! Formats: unit vectors Q1.15 (`i32`); dot products Q2.30 (`i64`); coefficients and
+//! intensities Q16.16 (`u64`); the result Q16 in [0, 65536] (65536 is 1.0). Every term is
+//! nonnegative, so sums and products saturate on purpose: a saturated term means `I >= 1`, and
+//! the final clamp to 1 makes the saturated result exact.
+
+use crate::fixmath::powi_q30;
+use crate::scene::{Components, Light, Material, MAX_LIGHTS};
+use heapless::Vec;
+
+/// Q16 value of 1.0 for intensities.
+pub(crate) const ONE_Q16: u64 = 1 << 16;
+
+/// One light as the frame uses it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FrameLight {
+    /// Grid position.
+    pub position: [i64; 3],
+    /// `Il` per channel, Q16.16.
+    pub intensity: [u64; 3],
+}
+
+/// The material and lights with the unselected components zeroed.
+#[derive(Clone, Debug)]
+pub(crate) struct LightModel {
+    /// `ka * Ia` per channel, Q16, clamped to 1.
+    ambient: [u64; 3],
+    kd: u64,
+    ks: u64,
+    n: u32,
+    pub lights: Vec<FrameLight, MAX_LIGHTS>,
+}
+
+impl LightModel {
+    pub fn new(material: &Material, lights: &[Light], components: Components) -> LightModel {
+        let ka = material.ka.to_bits() as u64;
+        let ambient = if components.contains(Components::AMBIENT) {
+            // Q16.16 x Q16.16 = Q32.32 (< 2^64); to Q16 and clamp to 1.
+            material
+                .ambient
+                .map(|ia| ((ka * ia.to_bits() as u64) >> 16).min(ONE_Q16))
+        } else {
+            [0; 3]
+        };
+        let kd = if components.contains(Components::DIFFUSE) {
+            material.kd.to_bits() as u64
+        } else {
+            0
+        };
+        let ks = if components.contains(Components::SPECULAR) {
+            material.ks.to_bits() as u64
+        } else {
+            0
+        };
+        let mut v = Vec::new();
+        for l in lights.iter().take(MAX_LIGHTS) {
+            // Capacity is MAX_LIGHTS and at most that many are taken: push cannot fail.
+            let _ = v.push(FrameLight {
+                position: l.position,
+                intensity: l.intensity.map(|c| c.to_bits() as u64),
+            });
+        }
+        LightModel {
+            ambient,
+            kd,
+            ks,
+            n: material.n as u32,
+            lights: v,
+        }
+    }
+
+    /// `I` per channel in Q16, clamped to [0, 1], at a point with unit normal `n`, unit
+    /// direction `v` to the eye, unit directions `l[k]` to each light and colour `color`
+    /// (`U4F12` bits). A zero `n` or a zero `l[k]` (a light at the point) gives no diffuse or
+    /// specular light from that light; a zero `v` gives no specular light.
+    #[inline]
+    pub fn intensity(&self, n: [i32; 3], v: [i32; 3], l: &[[i32; 3]], color: [u32; 3]) -> [u32; 3] {
+        let mut sum = [0u64; 3]; // Q16 per channel
+        for (light, l) in self.lights.iter().zip(l) {
+            let nl = dot(n, *l);
+            if nl <= 0 {
+                continue;
+            }
+            let nl = nl as u64; // Q2.30, <= 2^30 (1 + 2^-14)
+            let mut t = self.kd * nl; // < 2^32 * 2^31 = 2^63
+            if self.ks > 0 {
+                // R.V = 2 (N.L)(N.V) - L.V, Q2.30: products below 2^61.
+                let rv = ((2 * nl as i64 * dot(n, v)) >> 30) - dot(*l, v);
+                let rv = rv.clamp(0, 1 << 30) as u32;
+                let spec = powi_q30(rv, self.n) as u64;
+                t = t.saturating_add(self.ks * spec);
+            }
+            let t = t >> 30; // Q16
+            for (s, il) in sum.iter_mut().zip(light.intensity) {
+                *s = s.saturating_add(il.saturating_mul(t) >> 16);
+            }
+        }
+        let mut out = [0u32; 3];
+        for k in 0..3 {
+            // C (Q12) x sum (Q16) >> 12 = Q16.
+            let lit = (color[k] as u64).saturating_mul(sum[k]) >> 12;
+            out[k] = self.ambient[k].saturating_add(lit).min(ONE_Q16) as u32;
+        }
+        out
+    }
+}
+
+/// Dot product of two Q1.15 vectors in Q2.30.
+#[inline]
+pub(crate) fn dot(a: [i32; 3], b: [i32; 3]) -> i64 {
+    a[0] as i64 * b[0] as i64 + a[1] as i64 * b[1] as i64 + a[2] as i64 * b[2] as i64
+}
+
+/// The 8-bit value `round(255 I)` of a Q16 intensity in [0, 65536].
+#[inline]
+pub(crate) fn to_u8(i: u32) -> u8 {
+    ((i * 255 + (1 << 15)) >> 16) as u8
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fixed::types::U16F16;
+
+    fn material(ka: f32, kd: f32, ks: f32, n: u16, ia: f32) -> Material {
+        Material {
+            ka: U16F16::from_num(ka),
+            kd: U16F16::from_num(kd),
+            ks: U16F16::from_num(ks),
+            n,
+            ambient: [U16F16::from_num(ia); 3],
+        }
+    }
+
+    fn light(il: f32) -> Light {
+        Light {
+            position: [0, 0, 0],
+            intensity: [U16F16::from_num(il); 3],
+        }
+    }
+
+    const S: i32 = 1 << 15;
+    const HALF: [u32; 3] = [2048; 3]; // colour 0.5
+
+    #[test]
+    fn hand_computed_pixel() {
+        // N = z, L at 60 degrees from N in the x-z plane, V = N: N.L = 0.5, R.V = 0.5.
+        let m = material(0.1, 0.8, 1.0, 1, 0.2);
+        let model = LightModel::new(&m, &[light(1.0)], Components::ALL);
+        let n = [0, 0, S];
+        let l = [(S as f64 * 0.75f64.sqrt()).round() as i32, 0, S / 2];
+        let i = model.intensity(n, n, &[l], HALF);
+        // 0.02 + 0.5 * (0.8 * 0.5 + 1.0 * 0.5) = 0.47; 255 * 0.47 = 119.85 -> 120
+        let want = 0.1 * 0.2 + 0.5 * (0.8 * 0.5 + 0.5);
+        for c in i {
+            assert!((c as f64 / 65536.0 - want).abs() < 1e-4, "{c}");
+            assert_eq!(to_u8(c), 120);
+        }
+        // Each component alone.
+        let amb = LightModel::new(&m, &[light(1.0)], Components::AMBIENT).intensity(n, n, &[l], HALF);
+        assert_eq!(to_u8(amb[0]), 5); // 0.02 * 255 = 5.1
+        let dif = LightModel::new(&m, &[light(1.0)], Components::DIFFUSE).intensity(n, n, &[l], HALF);
+        assert_eq!(to_u8(dif[0]), 51); // 0.2 * 255
+        let spe = LightModel::new(&m, &[light(1.0)], Components::SPECULAR).intensity(n, n, &[l], HALF);
+        assert_eq!(to_u8(spe[0]), 64); // 0.25 * 255 = 63.75
+    }
+
+    #[test]
+    fn back_lit_and_zero_vectors_get_ambient_only() {
+        let m = material(0.5, 1.0, 1.0, 1, 1.0);
+        let model = LightModel::new(&m, &[light(1.0)], Components::ALL);
+        let amb = 1 << 15;
+        assert_eq!(model.intensity([0, 0, S], [0, 0, S], &[[0, 0, -S]], HALF), [amb; 3]);
+        assert_eq!(model.intensity([0; 3], [0, 0, S], &[[0, 0, S]], HALF), [amb; 3]);
+        assert_eq!(model.intensity([0, 0, S], [0, 0, S], &[[0; 3]], HALF), [amb; 3]);
+    }
+
+    #[test]
+    fn large_values_saturate_never_wrap() {
+        let m = material(60000.0, 60000.0, 60000.0, 0, 60000.0);
+        let model = LightModel::new(&m, &[light(65535.0); 4], Components::ALL);
+        let n = [0, 0, S];
+        let i = model.intensity(n, n, &[n; 4], [u16::MAX as u32; 3]);
+        assert_eq!(i, [1 << 16; 3]);
+        // Colour above 1 with weak light: 4.0 * 0.8 * 0.1 = 0.32, no clamp.
+        let m = material(0.0, 0.8, 0.0, 1, 0.0);
+        let model = LightModel::new(&m, &[light(0.1)], Components::ALL);
+        let i = model.intensity(n, n, &[n], [4 << 12; 3]);
+        assert!((i[0] as f64 / 65536.0 - 0.32).abs() < 1e-3, "{i:?}");
+    }
+
+    #[test]
+    fn exponent_zero_gives_full_specular_where_lit() {
+        let m = material(0.0, 0.0, 1.0, 0, 0.0);
+        let model = LightModel::new(&m, &[light(1.0)], Components::ALL);
+        // R.V < 0 here (V opposite to R), yet x^0 = 1.
+        let n = [0, 0, S];
+        let l = [S, 0, 1];
+        let i = model.intensity(n, [S, 0, 0], &[l], [4096; 3]);
+        assert_eq!(i, [1 << 16; 3]);
+    }
+
+    #[test]
+    fn rounding_to_8_bits() {
+        assert_eq!(to_u8(0), 0);
+        assert_eq!(to_u8(1 << 16), 255);
+        assert_eq!(to_u8(1 << 15), 128); // 127.5 rounds up
+    }
+}

@@ -1,0 +1,284 @@
+//! Stage 5: scanline triangle filling with exact edges and interpolation planes.
+//!
+//! Screen positions are Q.8 pixels below 2^23 in magnitude (the guard band). A row `j` is
+//! sampled at `y = j + 0.5`; on it, an edge's crossing `x` is an exact rational, and the first
+//! pixel at or right of it is `ceil(x - 0.5)`, stepped from row to row with an integer
+//! quotient and remainder (no drift). Rows are drawn for `y_top <= j + 0.5 < y_bottom` and
+//! pixels for `x_left <= i + 0.5 < x_right`: the top-left rule, so triangles sharing an edge
+//! never both draw, nor both miss, a pixel.
+//!
+//! Each interpolated quantity is a plane `v(x, y)` over the screen, kept as `v * 2^F` in a
+//! wrapping `i64` accumulator (`F = PLANE_FRACTION`). Values at drawn pixel centres are convex
+//! combinations of the vertex values (below 2^31), so the true accumulator is below 2^55; the
+//! base and steps are exact modulo 2^64, and wrapping arithmetic gives the true value wherever
+//! a pixel is drawn, even when a sliver's gradient is huge.
+
+use crate::camera::SUBPIXEL_BITS;
+use crate::fixmath::{bit_length, ceil_div};
+
+/// Fraction bits of the plane accumulators.
+pub(crate) const PLANE_FRACTION: u32 = 24;
+
+const ONE: i64 = 1 << SUBPIXEL_BITS; // one pixel in Q.8
+const HALF: i64 = ONE / 2;
+
+/// A vertex to fill: screen position in Q.8 and `N` plane values (each `|v| < 2^31`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RasterVertex<const N: usize> {
+    pub x: i32,
+    pub y: i32,
+    pub values: [i32; N],
+}
+
+/// Interpolation planes: the accumulator at pixel `(i, j)` is
+/// `base + i * step_x + j * step_y` (wrapping).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Planes<const N: usize> {
+    pub base: [i64; N],
+    pub step_x: [i64; N],
+    pub step_y: [i64; N],
+}
+
+impl<const N: usize> Planes<N> {
+    /// The accumulators at the centre of pixel `(i, j)`.
+    #[inline]
+    pub fn at(&self, i: i64, j: i64) -> [i64; N] {
+        let mut acc = [0; N];
+        for k in 0..N {
+            acc[k] = self.base[k]
+                .wrapping_add(self.step_x[k].wrapping_mul(i))
+                .wrapping_add(self.step_y[k].wrapping_mul(j));
+        }
+        acc
+    }
+}
+
+/// Signed doubled area in Q.16 (`< 2^49` in magnitude): negative for triangles that appear
+/// counter-clockwise on screen (y down), that is, facing the eye.
+#[inline]
+pub(crate) fn signed_area<const N: usize>(v: &[RasterVertex<N>; 3]) -> i64 {
+    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
+    (v[1].x as i64 - x0) * (v[2].y as i64 - y0) - (v[2].x as i64 - x0) * (v[1].y as i64 - y0)
+}
+
+/// The planes through the three vertices' values; `None` for a zero-area triangle.
+pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<N>> {
+    let det = signed_area(v);
+    if det == 0 {
+        return None;
+    }
+    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
+    let (dx1, dy1) = (v[1].x as i64 - x0, v[1].y as i64 - y0);
+    let (dx2, dy2) = (v[2].x as i64 - x0, v[2].y as i64 - y0);
+    // 1/|det| as a mantissa: |det| >> s in [2^30, 2^31) when s > 0, and r = 2^62 / that
+    // (>= 2^31): 31 significant bits. |det| < 2^49, so s <= 18.
+    let sign = det.signum();
+    let d = det.unsigned_abs();
+    let s = bit_length(d).saturating_sub(31);
+    let r = ((1u64 << 62) / (d >> s)) as i128;
+    let mut p = Planes {
+        base: [0; N],
+        step_x: [0; N],
+        step_y: [0; N],
+    };
+    for k in 0..N {
+        let v0 = v[0].values[k] as i64;
+        let dv1 = v[1].values[k] as i64 - v0; // < 2^32
+        let dv2 = v[2].values[k] as i64 - v0;
+        // dv/dx = a / det and dv/dy = b / det per Q.8 unit; |a|, |b| < 2^57.
+        let a = sign * (dv1 * dy2 - dv2 * dy1);
+        let b = sign * (dv2 * dx1 - dv1 * dx2);
+        let (ar, br) = (a as i128 * r, b as i128 * r); // < 2^119
+        // Per pixel (2^8 Q.8 units) with F fraction bits: (a r) 2^(8+F) / 2^(62+s).
+        let sh_step = 62 + s - SUBPIXEL_BITS - PLANE_FRACTION;
+        p.step_x[k] = (ar >> sh_step) as i64;
+        p.step_y[k] = (br >> sh_step) as i64;
+        // At pixel (0, 0)'s centre: v0 2^F + (a (128 - x0) + b (128 - y0)) 2^F / det, exact
+        // modulo 2^(128 - sh) >= 2^72 with wrapping i128 products.
+        let sh_base = 62 + s - PLANE_FRACTION;
+        let t = ar
+            .wrapping_mul((HALF - x0) as i128)
+            .wrapping_add(br.wrapping_mul((HALF - y0) as i128));
+        p.base[k] = (v0 << PLANE_FRACTION).wrapping_add((t >> sh_base) as i64);
+    }
+    Some(p)
+}
+
+/// An edge crossing stepped row by row: `first` is the first pixel whose centre is at or right
+/// of the edge on the current row.
+struct Edge {
+    first: i64,
+    /// `first * den - num`, in [0, den).
+    rem: i64,
+    den: i64,
+    step_q: i64,
+    step_r: i64,
+}
+
+impl Edge {
+    /// The edge from `(xa, ya)` to `(xb, yb)`, `ya < yb`, at row `j`.
+    fn new(xa: i64, ya: i64, xb: i64, yb: i64, j: i64) -> Edge {
+        let dy = yb - ya; // (0, 2^24)
+        let dx = xb - xa; // |dx| < 2^24
+        let den = ONE * dy; // < 2^32
+        // x(yc) - 1/2 = ((xa - 128) dy + (yc - ya) dx) / dy with yc = 256 j + 128; all terms
+        // below 2^49.
+        let num = (xa - HALF) * dy + (ONE * j + HALF - ya) * dx;
+        let first = ceil_div(num, den);
+        let step = ONE * dx;
+        Edge {
+            first,
+            rem: first * den - num,
+            den,
+            step_q: step.div_euclid(den),
+            step_r: step.rem_euclid(den),
+        }
+    }
+
+    #[inline]
+    fn step(&mut self) {
+        self.first += self.step_q;
+        self.rem -= self.step_r;
+        if self.rem < 0 {
+            self.first += 1;
+            self.rem += self.den;
+        }
+    }
+}
+
+/// First row whose centre is at or below `y` (Q.8).
+#[inline]
+fn first_row(y: i64) -> i64 {
+    ceil_div(y - HALF, ONE)
+}
+
+/// Fills a triangle: calls `span(j, i0, i1)` for each row `j` in `rows` with a non-empty run of
+/// covered pixels `i0..i1`, clipped to `0..width`. Zero-area triangles draw nothing.
+pub(crate) fn fill_triangle<const N: usize>(
+    v: &[RasterVertex<N>; 3],
+    rows: core::ops::Range<i64>,
+    width: i64,
+    mut span: impl FnMut(i64, i64, i64),
+) {
+    let mut p = [0usize, 1, 2];
+    p.sort_unstable_by_key(|&k| v[k].y);
+    let xy = |k: usize| (v[p[k]].x as i64, v[p[k]].y as i64);
+    let ((xt, yt), (xm, ym), (xb, yb)) = (xy(0), xy(1), xy(2));
+    // Side of the middle vertex against the long edge; zero means a zero-area triangle.
+    let side = (xb - xt) * (ym - yt) - (xm - xt) * (yb - yt);
+    if side == 0 {
+        return;
+    }
+    let long_on_right = side > 0;
+    let j_top = first_row(yt).max(rows.start);
+    let j_mid = first_row(ym);
+    let j_end = first_row(yb).min(rows.end);
+    if j_top >= j_end {
+        return;
+    }
+    let mut long = Edge::new(xt, yt, xb, yb, j_top);
+    let mut j = j_top;
+    for (ya, xa, yb2, xb2, until) in [(yt, xt, ym, xm, j_mid.min(j_end)), (ym, xm, yb, xb, j_end)] {
+        if j >= until {
+            continue;
+        }
+        let mut short = Edge::new(xa, ya, xb2, yb2, j);
+        while j < until {
+            let (l, r) = if long_on_right {
+                (short.first, long.first)
+            } else {
+                (long.first, short.first)
+            };
+            let (i0, i1) = (l.max(0), r.min(width));
+            if i0 < i1 {
+                span(j, i0, i1);
+            }
+            long.step();
+            short.step();
+            j += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::vec;
+    use std::vec::Vec;
+
+    fn vert(x: f64, y: f64) -> RasterVertex<1> {
+        RasterVertex {
+            x: (x * 256.0).round() as i32,
+            y: (y * 256.0).round() as i32,
+            values: [0],
+        }
+    }
+
+    /// Fills triangles into a hit-count buffer and returns it as ASCII art: '.' none, digits.
+    fn hits(w: usize, h: usize, tris: &[[RasterVertex<1>; 3]]) -> Vec<u8> {
+        let mut buf = vec![0u8; w * h];
+        for t in tris {
+            fill_triangle(t, 0..h as i64, w as i64, |j, i0, i1| {
+                for i in i0..i1 {
+                    buf[j as usize * w + i as usize] += 1;
+                }
+            });
+        }
+        buf
+    }
+
+    fn art(w: usize, buf: &[u8]) -> Vec<std::string::String> {
+        buf.chunks(w)
+            .map(|r| r.iter().map(|&c| if c == 0 { '.' } else { (b'0' + c) as char }).collect())
+            .collect()
+    }
+
+    #[test]
+    fn small_triangle_pattern() {
+        // Right triangle with legs on pixel edges: centres strictly inside or on the left/top.
+        let t = [vert(0.0, 0.0), vert(4.0, 0.0), vert(0.0, 4.0)];
+        let b = hits(5, 5, &[t]);
+        assert_eq!(art(5, &b), ["111..", "11...", "1....", ".....", "....."]);
+    }
+
+    #[test]
+    fn shared_edge_is_drawn_once() {
+        // A square split along its diagonal; the diagonal passes through pixel centres.
+        let (a, b, c, d) = (vert(0.5, 0.5), vert(4.5, 0.5), vert(4.5, 4.5), vert(0.5, 4.5));
+        let buf = hits(6, 6, &[[a, b, c], [a, c, d]]);
+        assert_eq!(
+            art(6, &buf),
+            ["1111..", "1111..", "1111..", "1111..", "......", "......"]
+        );
+    }
+
+    #[test]
+    fn zero_area_and_sliver() {
+        let buf = hits(4, 4, &[[vert(1.0, 1.0), vert(1.0, 1.0), vert(3.0, 2.0)]]);
+        assert!(buf.iter().all(|&c| c == 0));
+        let buf = hits(4, 4, &[[vert(0.0, 0.0), vert(2.0, 2.0), vert(4.0, 4.0)]]);
+        assert!(buf.iter().all(|&c| c == 0));
+        // A sliver under 0.1 px wide around x = 1.5 covers exactly the centres of column 1
+        // (its tip lies below the image: rows are clipped).
+        let buf = hits(4, 4, &[[vert(1.45, 0.0), vert(1.55, 0.0), vert(1.5, 8.0)]]);
+        assert_eq!(art(4, &buf), [".1..", ".1..", ".1..", ".1.."]);
+    }
+
+    #[test]
+    fn planes_interpolate_exactly_at_vertices() {
+        let t = [
+            RasterVertex { x: 128, y: 128, values: [1000, -5] },
+            RasterVertex { x: 10 * 256 + 128, y: 128, values: [2000, 5] },
+            RasterVertex { x: 128, y: 20 * 256 + 128, values: [3000, 1 << 30] },
+        ];
+        let p = planes(&t).unwrap();
+        let f = |i, j, k: usize| (p.at(i, j)[k] + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION;
+        assert_eq!(f(0, 0, 0), 1000);
+        assert_eq!(f(10, 0, 0), 2000);
+        assert_eq!(f(0, 20, 0), 3000);
+        assert_eq!(f(5, 10, 0), 2500);
+        assert_eq!(f(0, 20, 1), 1 << 30);
+        assert_eq!(f(10, 0, 1), 5);
+    }
+}

@@ -1,0 +1,77 @@
+//! Stage 3: the vertex stage. Each vertex is transformed once per frame: camera coordinates,
+//! clip outcode, screen position (when inside every clip plane) and, for Gouraud, its lit
+//! colour.
+
+use crate::camera::{Camera, Projection};
+use crate::fixmath::normalize_q15;
+use crate::light::LightModel;
+use crate::normals::normal_q15;
+use crate::scene::{Color, Normal, Position, MAX_LIGHTS};
+
+/// One vertex after the vertex stage (per-frame scratch, one per mesh vertex).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ProjectedVertex {
+    /// Camera coordinates, grid units (below 2^30).
+    pub(crate) cam: [i32; 3],
+    /// Screen position in Q.8 pixels (valid when `outcode == 0`).
+    pub(crate) screen: [i32; 2],
+    /// Bit `k` set when clip plane `k` is violated (near, left, right, top, bottom).
+    pub(crate) outcode: u8,
+    /// Gouraud: the lit colour, Q16 in [0, 65536] per channel.
+    pub(crate) lit: [u32; 3],
+}
+
+/// Shifts a 64-bit vector right (the same amount for every component) until it fits in 31 bits.
+/// Directions are kept; magnitudes lose only low bits.
+#[inline]
+pub(crate) fn fit_i32(v: [i64; 3]) -> [i32; 3] {
+    let m = v.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
+    let sh = crate::fixmath::bit_length(m).saturating_sub(31);
+    v.map(|c| (c >> sh) as i32)
+}
+
+/// Unit vector from `p` toward `target` (Q1.15), or zero when they coincide.
+#[inline]
+pub(crate) fn direction(p: Position, target: [i64; 3]) -> [i32; 3] {
+    let d = [0, 1, 2].map(|k| target[k] - p[k] as i64); // |.| < 2^61
+    normalize_q15(fit_i32(d)).unwrap_or([0; 3])
+}
+
+/// The light formula at one vertex (its position, normal and colour).
+pub(crate) fn light_vertex(
+    model: &LightModel,
+    eye: Position,
+    p: Position,
+    n: &Normal,
+    c: &Color,
+) -> [u32; 3] {
+    let mut l = [[0i32; 3]; MAX_LIGHTS];
+    for (dst, light) in l.iter_mut().zip(model.lights.iter()) {
+        *dst = direction(p, light.position);
+    }
+    let v = direction(p, eye.map(|c| c as i64));
+    let color = c.map(|c| c.to_bits() as u32);
+    model.intensity(normal_q15(n), v, &l[..model.lights.len()], color)
+}
+
+/// Transforms one vertex (its `lit` colour is left for the Gouraud pass).
+#[inline]
+pub(crate) fn project_vertex(
+    camera: &Camera,
+    projection: &Projection,
+    p: Position,
+) -> ProjectedVertex {
+    let cam = camera.to_camera(p);
+    let outcode = projection.outcode(cam, camera.near());
+    let screen = if outcode == 0 {
+        projection.to_screen(cam)
+    } else {
+        [0; 2]
+    };
+    ProjectedVertex {
+        cam,
+        screen,
+        outcode,
+        lit: [0; 3],
+    }
+}
