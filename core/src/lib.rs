@@ -82,7 +82,7 @@ pub use scene::{
 };
 pub use vertex::ProjectedVertex;
 
-pub use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888};
+pub use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888, RgbColor};
 pub use fixed;
 
 use embedded_graphics_core::draw_target::DrawTarget;

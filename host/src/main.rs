@@ -1,1 +1,219 @@
-fn main() {}
+//! The `fixshade` command-line tool. Every failure prints one line on stderr naming the file and
+//! the problem, and exits with code 2.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use fixshade::compare::{compare, heat_map, ErrorStats};
+use fixshade::load::{default_scene, load_scene, scene_name};
+use fixshade::output::{save_png, sheet, to_image};
+use fixshade::{core_image, reference_image, SceneDesc, SceneError};
+use fixshade_core::{Components, Culling, Options, Shading};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "fixshade", version, about = "Fixed-point Phong/Gouraud renderer")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum ShaderArg {
+    Phong,
+    Gouraud,
+}
+
+#[derive(clap::Args)]
+struct RenderOpts {
+    /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
+    scene: Option<PathBuf>,
+    /// Shading.
+    #[arg(long, value_enum, default_value = "phong")]
+    shader: ShaderArg,
+    /// Light components: all, or a comma-separated list of ambient, diffuse, specular.
+    #[arg(long, default_value = "all")]
+    light: String,
+    /// Skip back faces.
+    #[arg(long)]
+    cull: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene to PNG (or the report's eight figures with --figures).
+    Render {
+        #[command(flatten)]
+        opts: RenderOpts,
+        /// Output PNG.
+        #[arg(short, long, default_value = "fixshade.png")]
+        output: PathBuf,
+        /// Render with the f32 reference instead of the fixed-point core.
+        #[arg(long)]
+        reference: bool,
+        /// Write {gouraud,phong}-{ambient,diffuse,specular,all}.png and sheet.png into DIR.
+        #[arg(long, value_name = "DIR")]
+        figures: Option<PathBuf>,
+    },
+    /// Compare the core's image with the f32 reference's.
+    Compare {
+        #[command(flatten)]
+        opts: RenderOpts,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+        /// Write an error heat map PNG.
+        #[arg(long, value_name = "OUT.png")]
+        diff: Option<PathBuf>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("fixshade: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn load(path: Option<&PathBuf>) -> Result<SceneDesc, SceneError> {
+    match path {
+        Some(p) => load_scene(p),
+        None => default_scene(),
+    }
+}
+
+fn parse_components(s: &str) -> Result<Components, SceneError> {
+    let mut c = Components::NONE;
+    for part in s.split(',') {
+        c = c | match part.trim() {
+            "all" => Components::ALL,
+            "ambient" => Components::AMBIENT,
+            "diffuse" => Components::DIFFUSE,
+            "specular" => Components::SPECULAR,
+            other => {
+                return Err(SceneError(format!(
+                    "--light: unknown component '{other}' (all, ambient, diffuse, specular)"
+                )))
+            }
+        };
+    }
+    Ok(c)
+}
+
+fn options(o: &RenderOpts) -> Result<Options, SceneError> {
+    Ok(Options {
+        shading: match o.shader {
+            ShaderArg::Phong => Shading::Phong,
+            ShaderArg::Gouraud => Shading::Gouraud,
+        },
+        components: parse_components(&o.light)?,
+        culling: if o.cull { Culling::BackFaces } else { Culling::None },
+    })
+}
+
+/// The report's figures: shader x component.
+const FIGURES: [(&str, Shading); 2] = [("gouraud", Shading::Gouraud), ("phong", Shading::Phong)];
+const COMPONENTS: [(&str, Components); 4] = [
+    ("ambient", Components::AMBIENT),
+    ("diffuse", Components::DIFFUSE),
+    ("specular", Components::SPECULAR),
+    ("all", Components::ALL),
+];
+
+fn run(cli: Cli) -> Result<(), SceneError> {
+    match cli.command {
+        Command::Render {
+            opts,
+            output,
+            reference,
+            figures,
+        } => {
+            let desc = load(opts.scene.as_ref())?;
+            let base = options(&opts)?;
+            let draw = |o: Options| {
+                if reference {
+                    reference_image(&desc, o)
+                } else {
+                    core_image(&desc, o)
+                }
+            };
+            if let Some(dir) = figures {
+                std::fs::create_dir_all(&dir)
+                    .map_err(|e| SceneError(format!("{}: cannot create: {e}", dir.display())))?;
+                let mut all = Vec::new();
+                for (sname, shading) in FIGURES {
+                    for (cname, components) in COMPONENTS {
+                        let img = to_image(&draw(Options {
+                            shading,
+                            components,
+                            ..base
+                        })?);
+                        save_png(&img, &dir.join(format!("{sname}-{cname}.png")))?;
+                        all.push(img);
+                    }
+                }
+                save_png(&sheet(&all, 4), &dir.join("sheet.png"))?;
+                println!("wrote 9 images to {}", dir.display());
+            } else {
+                save_png(&to_image(&draw(base)?), &output)?;
+                println!(
+                    "rendered {} ({}) to {}",
+                    scene_name(opts.scene.as_ref()),
+                    if reference { "f32 reference" } else { "fixed-point core" },
+                    output.display()
+                );
+            }
+            Ok(())
+        }
+        Command::Compare { opts, json, diff } => {
+            let desc = load(opts.scene.as_ref())?;
+            let o = options(&opts)?;
+            let core = core_image(&desc, o)?;
+            let reference = reference_image(&desc, o)?;
+            let stats = compare(&core, &reference);
+            if let Some(path) = diff {
+                save_png(&heat_map(&core, &reference), &path)?;
+            }
+            if json {
+                println!("{}", stats_json(&opts, &stats));
+            } else {
+                println!(
+                    "{} {} {}: mean {:.3}  p99 {}  max {}  PSNR {:.1} dB  off>16 {}  object pixels {}  {}",
+                    scene_name(opts.scene.as_ref()),
+                    match o.shading {
+                        Shading::Phong => "phong",
+                        Shading::Gouraud => "gouraud",
+                    },
+                    opts.light,
+                    stats.mean,
+                    stats.p99,
+                    stats.max,
+                    stats.psnr,
+                    stats.off16,
+                    stats.object_pixels,
+                    if stats.within_tolerance() { "within tolerance" } else { "OUT OF TOLERANCE" }
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+fn stats_json(opts: &RenderOpts, s: &ErrorStats) -> String {
+    serde_json::json!({
+        "scene": scene_name(opts.scene.as_ref()),
+        "shader": match opts.shader { ShaderArg::Phong => "phong", ShaderArg::Gouraud => "gouraud" },
+        "light": opts.light,
+        "mean": s.mean,
+        "p99": s.p99,
+        "max": s.max,
+        "psnr": if s.psnr.is_finite() { serde_json::json!(s.psnr) } else { serde_json::json!(null) },
+        "off16": s.off16,
+        "object_pixels": s.object_pixels,
+        "within_tolerance": s.within_tolerance(),
+    })
+    .to_string()
+}

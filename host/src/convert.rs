@@ -1,0 +1,200 @@
+//! Conversion of a float scene into core types: the one place where floats meet the core.
+//!
+//! The grid: positions are multiplied by `2^e`, with `e` the largest exponent that keeps every
+//! mesh and eye coordinate within ±2^28 (`MAX_COORD`), so every scene, whatever its scale,
+//! fills the core's coordinate range with about 28 bits of precision. The image does not depend
+//! on the scale (only ratios reach the projection), which is what makes the scale window work.
+
+use crate::scene::{SceneDesc, SceneError};
+use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};
+use fixshade_core::{
+    vertex_normals, Camera, Color, Frame, Lens, Light, Material, Mesh, Normal, Options, Position,
+    ProjectedVertex, Rgb888, Scene, DEFAULT_NEAR, MAX_COORD, MAX_LIGHT_COORD,
+};
+
+/// A scene converted to core types, owning its arrays.
+#[derive(Clone, Debug)]
+pub struct CoreScene {
+    /// Positions in grid units.
+    pub positions: Vec<Position>,
+    /// Vertex normals (computed by the core from the grid positions).
+    pub normals: Vec<Normal>,
+    /// Vertex colours.
+    pub colors: Vec<Color>,
+    /// Triangles.
+    pub triangles: Vec<[u32; 3]>,
+    /// Camera.
+    pub camera: Camera,
+    /// Lens, scaled so its largest value is 2^15.
+    pub lens: Lens,
+    /// Lights in grid units.
+    pub lights: Vec<Light>,
+    /// Material.
+    pub material: Material,
+    /// Background.
+    pub background: Rgb888,
+    /// Image width and height.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+    /// Grid exponent: one scene unit is `2^grid_exponent` grid units.
+    pub grid_exponent: i32,
+}
+
+impl CoreScene {
+    /// Converts (the description must have passed `validate`, which loaders do).
+    pub fn from_desc(d: &SceneDesc) -> Result<CoreScene, SceneError> {
+        d.validate()?;
+        let max = d
+            .positions
+            .iter()
+            .chain(std::iter::once(&d.eye))
+            .flat_map(|p| p.iter())
+            .fold(0.0f64, |m, c| m.max(c.abs()));
+        let e = grid_exponent(max);
+        let s = 2f64.powi(e);
+        let to_grid = |c: f64| -> i32 { (c * s).round().clamp(-(MAX_COORD as f64), MAX_COORD as f64) as i32 };
+        let positions: Vec<Position> = d.positions.iter().map(|p| p.map(to_grid)).collect();
+        let eye = d.eye.map(to_grid);
+        // Only the direction of lookat - eye and of up matter: scale each to full range.
+        let dir = [0, 1, 2].map(|k| (d.lookat[k] - d.eye[k]) * s);
+        let target = scale_to(dir, (1u64 << 29) as f64)
+            .map(|v| v.round() as i64);
+        let target = [0, 1, 2].map(|k| (eye[k] as i64 + target[k]) as i32);
+        let up = scale_to(d.up, (1u64 << 30) as f64).map(|v| v.round() as i32);
+        let camera = Camera::look_at(eye, target, up, DEFAULT_NEAR)
+            .map_err(|e| SceneError(format!("camera: {e}")))?;
+        let lens_max = d.focal.max(d.sensor[0]).max(d.sensor[1]);
+        let ls = 32768.0 / lens_max;
+        let lens = Lens {
+            focal: U16F16::saturating_from_num(d.focal * ls),
+            sensor_width: U16F16::saturating_from_num(d.sensor[0] * ls),
+            sensor_height: U16F16::saturating_from_num(d.sensor[1] * ls),
+        };
+        let lights = d
+            .lights
+            .iter()
+            .map(|l| {
+                // A light beyond the light grid moves along its direction to the grid's edge:
+                // seen from any point of the mesh (within 2^28) its direction changes by at
+                // most 2^-31 radians.
+                let mut p = l.position.map(|c| c * s);
+                let m = p.iter().fold(0.0f64, |a, c| a.max(c.abs()));
+                if m > MAX_LIGHT_COORD as f64 {
+                    p = p.map(|c| c * (MAX_LIGHT_COORD as f64 / m));
+                }
+                Light {
+                    position: p.map(|c| (c.round() as i64).clamp(-MAX_LIGHT_COORD, MAX_LIGHT_COORD)),
+                    intensity: l.intensity.map(U16F16::saturating_from_num),
+                }
+            })
+            .collect();
+        let material = Material {
+            ka: U16F16::saturating_from_num(d.ka),
+            kd: U16F16::saturating_from_num(d.kd),
+            ks: U16F16::saturating_from_num(d.ks),
+            n: d.n as u16,
+            ambient: d.ambient.map(U16F16::saturating_from_num),
+        };
+        let colors: Vec<Color> = d
+            .colors
+            .iter()
+            .map(|c| c.map(U4F12::saturating_from_num))
+            .collect();
+        let mut normals = vec![[I2F14::ZERO; 3]; positions.len()];
+        let mut sums = vec![[0i32; 3]; positions.len()];
+        vertex_normals(&positions, &d.triangles, &mut normals, &mut sums)
+            .map_err(|e| SceneError(format!("normals: {e}")))?;
+        let bg = d.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
+        Ok(CoreScene {
+            positions,
+            normals,
+            colors,
+            triangles: d.triangles.clone(),
+            camera,
+            lens,
+            lights,
+            material,
+            background: Rgb888::new(bg[0], bg[1], bg[2]),
+            width: d.image[0],
+            height: d.image[1],
+            grid_exponent: e,
+        })
+    }
+
+    /// The near-plane distance in scene units (the reference renderer clips at the same place).
+    pub fn near_in_scene_units(&self) -> f64 {
+        DEFAULT_NEAR as f64 * 2f64.powi(-self.grid_exponent)
+    }
+
+    /// The core's view of this scene.
+    pub fn scene(&self) -> Result<Scene<'_, u32>, SceneError> {
+        let mesh = Mesh::new(&self.positions, &self.normals, &self.colors, &self.triangles)
+            .map_err(|e| SceneError(format!("mesh: {e}")))?;
+        Ok(Scene {
+            mesh,
+            camera: self.camera,
+            lens: self.lens,
+            lights: &self.lights,
+            material: self.material,
+            background: self.background,
+        })
+    }
+}
+
+/// The largest `e` with `max * 2^e <= 2^28` (0 for an empty or all-zero scene), within ±1000.
+pub fn grid_exponent(max: f64) -> i32 {
+    if max <= 0.0 || !max.is_finite() {
+        return 0;
+    }
+    let mut e = (28.0 - max.log2()).floor() as i32;
+    e = e.clamp(-1000, 1000);
+    while e > -1000 && max * 2f64.powi(e) > MAX_COORD as f64 {
+        e -= 1;
+    }
+    e
+}
+
+fn scale_to(v: [f64; 3], target: f64) -> [f64; 3] {
+    let m = v.iter().fold(0.0f64, |a, c| a.max(c.abs()));
+    if m == 0.0 {
+        return [0.0; 3];
+    }
+    v.map(|c| c * (target / m))
+}
+
+/// Reusable buffers for rendering one scene through the core.
+pub struct CoreBuffers {
+    /// Colours, row-major.
+    pub colors: Vec<Rgb888>,
+    /// Depth (0 where nothing was drawn).
+    pub depth: Vec<u32>,
+    /// Per-vertex scratch.
+    pub vertices: Vec<ProjectedVertex>,
+}
+
+impl CoreBuffers {
+    /// Buffers for `scene`.
+    pub fn new(scene: &CoreScene) -> CoreBuffers {
+        let n = scene.width * scene.height;
+        CoreBuffers {
+            colors: vec![Rgb888::new(0, 0, 0); n],
+            depth: vec![0; n],
+            vertices: vec![ProjectedVertex::default(); scene.positions.len()],
+        }
+    }
+}
+
+/// Renders `scene` through the core into `buf`.
+pub fn render_core(
+    scene: &CoreScene,
+    options: Options,
+    buf: &mut CoreBuffers,
+) -> Result<(), SceneError> {
+    let s = scene.scene()?;
+    let frame = Frame::new(&s, options, scene.width, scene.height, &mut buf.vertices)
+        .map_err(|e| SceneError(format!("frame: {e}")))?;
+    frame
+        .render(&mut buf.colors, &mut buf.depth)
+        .map_err(|e| SceneError(format!("render: {e}")))
+}

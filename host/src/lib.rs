@@ -1,0 +1,39 @@
+//! # fixshade (host)
+//!
+//! Scene loaders (`.npz`, `.obj`, `.toml`), conversion into `fixshade-core` types, an
+//! independent f32 reference renderer, error figures and PNG output, used by the `fixshade`
+//! command-line tool and the workspace tests.
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod compare;
+pub mod convert;
+pub mod load;
+pub mod output;
+pub mod reference;
+pub mod scene;
+
+pub use convert::{render_core, CoreBuffers, CoreScene};
+pub use reference::{render_reference, RefImage};
+pub use scene::{SceneDesc, SceneError};
+
+use fixshade_core::Options;
+
+/// Renders `desc` through the core and returns the image in the reference's form.
+pub fn core_image(desc: &SceneDesc, options: Options) -> Result<RefImage, SceneError> {
+    let scene = CoreScene::from_desc(desc)?;
+    let mut buf = CoreBuffers::new(&scene);
+    render_core(&scene, options, &mut buf)?;
+    Ok(RefImage {
+        width: scene.width,
+        height: scene.height,
+        rgb: buf.colors.iter().map(|c| output::rgb(*c)).collect(),
+        covered: buf.depth.iter().map(|&d| d > 0).collect(),
+    })
+}
+
+/// Renders `desc` through the f32 reference, clipping at the core's near plane.
+pub fn reference_image(desc: &SceneDesc, options: Options) -> Result<RefImage, SceneError> {
+    let scene = CoreScene::from_desc(desc)?;
+    Ok(render_reference(desc, options, scene.near_in_scene_units()))
+}

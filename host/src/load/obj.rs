@@ -1,0 +1,138 @@
+//! Wavefront OBJ meshes: `v x y z [r g b]` and `f` (polygons fanned; `i`, `i/t`, `i/t/n`,
+//! `i//n` and negative, relative indices). Other statements (`vn`, `vt`, `o`, `g`, `s`,
+//! `usemtl`, `mtllib`, ...) are ignored.
+
+use crate::scene::{err, SceneError};
+
+/// Colour given to vertices that have none.
+pub const DEFAULT_COLOR: [f64; 3] = [0.8, 0.8, 0.8];
+
+/// Most vertices or triangles accepted from one file (refused before they are stored).
+pub const MAX_ELEMENTS: usize = 1 << 26;
+
+/// A mesh read from OBJ text.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObjMesh {
+    /// Positions.
+    pub positions: Vec<[f64; 3]>,
+    /// Colours (the default where the file gives none).
+    pub colors: Vec<[f64; 3]>,
+    /// Triangles.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// Parses OBJ text; messages name the line.
+pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
+    let mut m = ObjMesh::default();
+    // Face corners as written (1-based or negative), resolved when all vertices are known.
+    let mut faces: Vec<(usize, [i64; 3])> = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let line_no = n + 1;
+        let line = line.split('#').next().unwrap_or("").trim();
+        let mut parts = line.split_whitespace();
+        let Some(tag) = parts.next() else { continue };
+        match tag {
+            "v" => {
+                let nums: Result<Vec<f64>, _> = parts.map(str::parse::<f64>).collect();
+                let nums = nums.map_err(|_| {
+                    SceneError(format!("line {line_no}: vertex has a value that is not a number"))
+                })?;
+                if nums.iter().any(|v| !v.is_finite()) {
+                    return err(format!("line {line_no}: vertex has a value that is not finite"));
+                }
+                let (p, c) = match nums.len() {
+                    3 => ([nums[0], nums[1], nums[2]], DEFAULT_COLOR),
+                    4 => ([nums[0], nums[1], nums[2]], DEFAULT_COLOR), // x y z w
+                    6 => ([nums[0], nums[1], nums[2]], [nums[3], nums[4], nums[5]]),
+                    k => {
+                        return err(format!(
+                            "line {line_no}: vertex has {k} numbers; 3 (x y z) or 6 (x y z r g b) expected"
+                        ))
+                    }
+                };
+                if m.positions.len() >= MAX_ELEMENTS {
+                    return err(format!("line {line_no}: more than {MAX_ELEMENTS} vertices"));
+                }
+                m.positions.push(p);
+                m.colors.push(c);
+            }
+            "f" => {
+                let corners: Vec<&str> = parts.collect();
+                if corners.len() < 3 {
+                    return err(format!(
+                        "line {line_no}: face has {} vertices; at least 3 needed",
+                        corners.len()
+                    ));
+                }
+                let mut idx = Vec::with_capacity(corners.len());
+                for c in corners {
+                    let first = c.split('/').next().unwrap_or("");
+                    let i: i64 = first.parse().map_err(|_| {
+                        SceneError(format!("line {line_no}: face index '{c}' is not a whole number"))
+                    })?;
+                    if i == 0 {
+                        return err(format!("line {line_no}: face index 0 (OBJ indices start at 1)"));
+                    }
+                    // A negative index counts back from the vertices read so far.
+                    let abs = if i < 0 { m.positions.len() as i64 + i + 1 } else { i };
+                    if abs < 1 {
+                        return err(format!(
+                            "line {line_no}: face index {i} reaches before the first vertex ({} read so far)",
+                            m.positions.len()
+                        ));
+                    }
+                    idx.push(abs);
+                }
+                for k in 1..idx.len() - 1 {
+                    if faces.len() >= MAX_ELEMENTS {
+                        return err(format!("line {line_no}: more than {MAX_ELEMENTS} triangles"));
+                    }
+                    faces.push((line_no, [idx[0], idx[k], idx[k + 1]]));
+                }
+            }
+            _ => {}
+        }
+    }
+    let nv = m.positions.len() as i64;
+    for (line_no, f) in faces {
+        let mut t = [0u32; 3];
+        for k in 0..3 {
+            if f[k] > nv {
+                return err(format!(
+                    "line {line_no}: face index {} is past the last vertex ({nv} vertices)",
+                    f[k]
+                ));
+            }
+            t[k] = (f[k] - 1) as u32;
+        }
+        m.triangles.push(t);
+    }
+    Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_fans_colours_and_relative_indices() {
+        let m = parse_obj("v 0 0 0 1 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf -4/1 -3//2 -2/3/4\n")
+            .unwrap();
+        assert_eq!(m.positions.len(), 4);
+        assert_eq!(m.colors[0], [1.0, 0.0, 0.0]);
+        assert_eq!(m.colors[1], DEFAULT_COLOR);
+        assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 1, 2]]);
+    }
+
+    #[test]
+    fn bad_lines_are_named() {
+        let e = |t: &str| parse_obj(t).unwrap_err().0;
+        assert!(e("v 1 2\n").contains("line 1"));
+        assert!(e("v 0 0 0\nv 1 x 0\n").contains("line 2"));
+        assert!(e("v 0 0 0\nf 1 2\n").contains("at least 3"));
+        assert!(e("v 0 0 0\nv 0 0 0\nv 0 0 0\nf 0 1 2\n").contains("index 0"));
+        assert!(e("v 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 4\n").contains("past the last"));
+        assert!(e("v 0 0 0\nv 0 0 0\nv 0 0 0\nf -5 1 2\n").contains("before the first"));
+        assert!(e("v 0 0 nan\n").contains("not finite"));
+    }
+}

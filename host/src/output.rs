@@ -1,0 +1,63 @@
+//! PNG output: images are written to a temporary file beside the target and renamed, so a
+//! failed run never leaves a partial file.
+
+use crate::reference::RefImage;
+use crate::scene::SceneError;
+use fixshade_core::{Rgb888, RgbColor};
+use std::path::Path;
+
+/// The channels of a core colour.
+pub fn rgb(c: Rgb888) -> [u8; 3] {
+    [c.r(), c.g(), c.b()]
+}
+
+/// An image as a PNG-ready buffer.
+pub fn to_image(img: &RefImage) -> image::RgbImage {
+    let mut out = image::RgbImage::new(img.width as u32, img.height as u32);
+    for (p, c) in out.pixels_mut().zip(&img.rgb) {
+        *p = image::Rgb(*c);
+    }
+    out
+}
+
+/// Writes `img` as PNG to `path` atomically.
+pub fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), SceneError> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| SceneError(format!("{}: not a file path", path.display())))?;
+    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
+    let res = img
+        .save_with_format(&tmp, image::ImageFormat::Png)
+        .map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))
+        .and_then(|_| {
+            std::fs::rename(&tmp, path)
+                .map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))
+        });
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res
+}
+
+/// Images side by side with a gap (all the same height).
+pub fn sheet(images: &[image::RgbImage], columns: usize) -> image::RgbImage {
+    let (w, h) = images.first().map(|i| i.dimensions()).unwrap_or((1, 1));
+    let gap = 8;
+    let cols = columns.max(1) as u32;
+    let rows = (images.len() as u32).div_ceil(cols);
+    let mut out = image::RgbImage::from_pixel(
+        cols * w + (cols + 1) * gap,
+        rows * h + (rows + 1) * gap,
+        image::Rgb([255, 255, 255]),
+    );
+    for (k, img) in images.iter().enumerate() {
+        let (c, r) = (k as u32 % cols, k as u32 / cols);
+        image::imageops::replace(
+            &mut out,
+            img,
+            (gap + c * (w + gap)) as i64,
+            (gap + r * (h + gap)) as i64,
+        );
+    }
+    out
+}

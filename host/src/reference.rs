@@ -1,0 +1,315 @@
+//! The f32 reference renderer: a plain, independent implementation of the rendering contract
+//! (the core's crate docs) with std's f32 maths. It shares no rendering code with the core:
+//! triangles are clipped against the near plane and the view frustum (widened by two pixels),
+//! then filled by testing each pixel centre of the bounding box against the three edge
+//! functions (top-left rule), with perspective-correct barycentrics and an f32 z-buffer.
+
+use crate::scene::SceneDesc;
+use fixshade_core::{Components, Culling, Options, Shading};
+
+type V3 = [f32; 3];
+
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn scale(a: V3, s: f32) -> V3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+fn dot(a: V3, b: V3) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+/// Unit vector, or zero for a zero (or non-finite) length.
+fn normalize(a: V3) -> V3 {
+    let l = dot(a, a).sqrt();
+    if l > 0.0 && l.is_finite() {
+        scale(a, 1.0 / l)
+    } else {
+        [0.0; 3]
+    }
+}
+fn f32s(v: [f64; 3]) -> V3 {
+    v.map(|c| c as f32)
+}
+
+/// A rendered image: 8-bit RGB, row-major, and which pixels an object covers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Pixels.
+    pub rgb: Vec<[u8; 3]>,
+    /// Whether a triangle was drawn at each pixel.
+    pub covered: Vec<bool>,
+}
+
+/// Vertex normals by the contract (rule 6), in f32.
+pub fn vertex_normals(p: &[V3], tris: &[[u32; 3]]) -> Vec<V3> {
+    let mut n = vec![[0.0f32; 3]; p.len()];
+    for t in tris {
+        let [a, b, c] = t.map(|i| p[i as usize]);
+        let f = cross(sub(b, a), sub(c, a));
+        if f == [0.0; 3] {
+            continue;
+        }
+        let f = normalize(f);
+        for &i in t {
+            n[i as usize] = add(n[i as usize], f);
+        }
+    }
+    n.into_iter().map(normalize).collect()
+}
+
+struct Lighting {
+    ka_ia: V3,
+    kd: f32,
+    ks: f32,
+    n: f32,
+    lights: Vec<(V3, V3)>,
+    eye: V3,
+}
+
+impl Lighting {
+    /// Rule 7 at point `p` with normal `n` and colour `c`, clamped to [0, 1].
+    fn intensity(&self, p: V3, n: V3, c: V3) -> V3 {
+        let n = normalize(n);
+        let v = normalize(sub(self.eye, p));
+        let mut out = self.ka_ia;
+        for &(pos, il) in &self.lights {
+            let l = normalize(sub(pos, p));
+            let nl = dot(n, l);
+            if nl <= 0.0 {
+                continue;
+            }
+            let r = sub(scale(n, 2.0 * nl), l);
+            let rv = dot(r, v).max(0.0);
+            let spec = if v == [0.0; 3] { 0.0 } else { rv.powf(self.n) };
+            let t = self.kd * nl + self.ks * spec;
+            for k in 0..3 {
+                out[k] += c[k] * il[k] * t;
+            }
+        }
+        out.map(|x| x.clamp(0.0, 1.0))
+    }
+}
+
+/// A polygon vertex in camera space with its attributes.
+#[derive(Clone, Copy)]
+struct Corner {
+    cam: V3,
+    world: V3,
+    normal: V3,
+    color: V3,
+}
+
+fn lerp_corner(a: &Corner, b: &Corner, t: f32) -> Corner {
+    let l = |x: V3, y: V3| add(x, scale(sub(y, x), t));
+    Corner {
+        cam: l(a.cam, b.cam),
+        world: l(a.world, b.world),
+        normal: l(a.normal, b.normal),
+        color: l(a.color, b.color),
+    }
+}
+
+/// Renders `scene` by the contract; `near` is the near-plane distance in scene units.
+pub fn render_reference(scene: &SceneDesc, options: Options, near: f64) -> RefImage {
+    let [w, h] = scene.image;
+    let (wf, hf) = (w as f32, h as f32);
+    let positions: Vec<V3> = scene.positions.iter().map(|&p| f32s(p)).collect();
+    let colors: Vec<V3> = scene.colors.iter().map(|&c| f32s(c)).collect();
+    let normals = vertex_normals(&positions, &scene.triangles);
+    let eye = f32s(scene.eye);
+    let f = normalize(sub(f32s(scene.lookat), eye));
+    let up = f32s(scene.up);
+    let u = normalize(sub(up, scale(f, dot(up, f))));
+    let r = cross(f, u);
+    let to_cam = |p: V3| {
+        let d = sub(p, eye);
+        [dot(r, d), dot(u, d), dot(f, d)]
+    };
+    let comps = options.components;
+    let lighting = Lighting {
+        ka_ia: if comps.contains(Components::AMBIENT) {
+            f32s(scene.ambient).map(|x| x * scene.ka as f32)
+        } else {
+            [0.0; 3]
+        },
+        kd: if comps.contains(Components::DIFFUSE) { scene.kd as f32 } else { 0.0 },
+        ks: if comps.contains(Components::SPECULAR) { scene.ks as f32 } else { 0.0 },
+        n: scene.n as f32,
+        lights: scene
+            .lights
+            .iter()
+            .map(|l| (f32s(l.position), f32s(l.intensity)))
+            .collect(),
+        eye,
+    };
+    let gouraud = options.shading == Shading::Gouraud;
+    // Gouraud: the lit colour per vertex, carried in the colour attribute.
+    let vertex_color: Vec<V3> = if gouraud {
+        (0..positions.len())
+            .map(|i| lighting.intensity(positions[i], normals[i], colors[i]))
+            .collect()
+    } else {
+        colors.clone()
+    };
+    let focal = scene.focal as f32;
+    let (sw, sh) = (scene.sensor[0] as f32, scene.sensor[1] as f32);
+    // Frustum planes widened by two pixels: a.cam >= 0 inside.
+    let (mx, my) = (sw / 2.0 + 2.0 * sw / wf, sh / 2.0 + 2.0 * sh / hf);
+    let planes: [Box<dyn Fn(V3) -> f32>; 5] = [
+        Box::new(move |c: V3| c[2] - near as f32),
+        Box::new(move |c: V3| mx * c[2] - focal * c[0]),
+        Box::new(move |c: V3| mx * c[2] + focal * c[0]),
+        Box::new(move |c: V3| my * c[2] - focal * c[1]),
+        Box::new(move |c: V3| my * c[2] + focal * c[1]),
+    ];
+    let bg = scene
+        .background
+        .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
+    let mut img = RefImage {
+        width: w,
+        height: h,
+        rgb: vec![bg; w * h],
+        covered: vec![false; w * h],
+    };
+    let mut zbuf = vec![f32::INFINITY; w * h];
+    for t in &scene.triangles {
+        let idx = t.map(|i| i as usize);
+        if options.culling == Culling::BackFaces {
+            let [a, b, c] = idx.map(|i| positions[i]);
+            if dot(cross(sub(b, a), sub(c, a)), sub(a, eye)) >= 0.0 {
+                continue;
+            }
+        }
+        let mut poly: Vec<Corner> = idx
+            .iter()
+            .map(|&i| Corner {
+                cam: to_cam(positions[i]),
+                world: positions[i],
+                normal: normals[i],
+                color: vertex_color[i],
+            })
+            .collect();
+        for plane in &planes {
+            if poly.is_empty() {
+                break;
+            }
+            let mut out = Vec::with_capacity(poly.len() + 1);
+            for i in 0..poly.len() {
+                let a = &poly[i];
+                let b = &poly[(i + 1) % poly.len()];
+                let (fa, fb) = (plane(a.cam), plane(b.cam));
+                if fa >= 0.0 {
+                    out.push(*a);
+                }
+                if (fa >= 0.0) != (fb >= 0.0) {
+                    out.push(lerp_corner(a, b, fa / (fa - fb)));
+                }
+            }
+            poly = out;
+        }
+        if poly.len() < 3 {
+            continue;
+        }
+        let screen: Vec<[f32; 2]> = poly
+            .iter()
+            .map(|c| {
+                let z = c.cam[2].max(near as f32);
+                let xs = focal * c.cam[0] / z;
+                let ys = focal * c.cam[1] / z;
+                [(xs + sw / 2.0) * wf / sw, (sh / 2.0 - ys) * hf / sh]
+            })
+            .collect();
+        for k in 1..poly.len() - 1 {
+            let tri = [0, k, k + 1];
+            fill(&mut img, &mut zbuf, &tri.map(|i| screen[i]), &tri.map(|i| poly[i]), gouraud, &lighting);
+        }
+    }
+    img
+}
+
+/// Fills one triangle with the half-space test.
+fn fill(
+    img: &mut RefImage,
+    zbuf: &mut [f32],
+    s: &[[f32; 2]; 3],
+    c: &[Corner; 3],
+    gouraud: bool,
+    lighting: &Lighting,
+) {
+    let edge = |a: [f32; 2], b: [f32; 2], p: [f32; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+    let mut s = *s;
+    let mut c = *c;
+    let mut area = edge(s[0], s[1], s[2]);
+    if area == 0.0 || !area.is_finite() {
+        return;
+    }
+    if area < 0.0 {
+        s.swap(1, 2);
+        c.swap(1, 2);
+        area = -area;
+    }
+    // With positive area (y down), an edge a->b is a top edge when horizontal going right, and
+    // a left edge when going up.
+    let owns = |a: [f32; 2], b: [f32; 2]| (a[1] == b[1] && b[0] > a[0]) || b[1] < a[1];
+    let x0 = s.iter().map(|p| p[0]).fold(f32::INFINITY, f32::min).floor().max(0.0) as usize;
+    let x1 = (s.iter().map(|p| p[0]).fold(f32::NEG_INFINITY, f32::max).ceil().min(img.width as f32)) as usize;
+    let y0 = s.iter().map(|p| p[1]).fold(f32::INFINITY, f32::min).floor().max(0.0) as usize;
+    let y1 = (s.iter().map(|p| p[1]).fold(f32::NEG_INFINITY, f32::max).ceil().min(img.height as f32)) as usize;
+    let inv_z = c.map(|c| 1.0 / c.cam[2]);
+    let edges = [(1, 2), (2, 0), (0, 1)]; // edge opposite vertex k
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let p = [x as f32 + 0.5, y as f32 + 0.5];
+            let mut b = [0.0f32; 3];
+            let mut inside = true;
+            for (k, &(i, j)) in edges.iter().enumerate() {
+                let e = edge(s[i], s[j], p);
+                if e < 0.0 || (e == 0.0 && !owns(s[i], s[j])) {
+                    inside = false;
+                    break;
+                }
+                b[k] = e / area;
+            }
+            if !inside {
+                continue;
+            }
+            let wsum: f32 = (0..3).map(|k| b[k] * inv_z[k]).sum();
+            let z = 1.0 / wsum;
+            let slot = y * img.width + x;
+            if z >= zbuf[slot] {
+                continue;
+            }
+            zbuf[slot] = z;
+            let wk = [0, 1, 2].map(|k| b[k] * inv_z[k] * z);
+            let mix = |f: &dyn Fn(&Corner) -> V3| {
+                let mut o = [0.0f32; 3];
+                for k in 0..3 {
+                    o = add(o, scale(f(&c[k]), wk[k]));
+                }
+                o
+            };
+            let color = mix(&|c| c.color);
+            let i = if gouraud {
+                color
+            } else {
+                lighting.intensity(mix(&|c| c.world), mix(&|c| c.normal), color)
+            };
+            img.rgb[slot] = i.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+            img.covered[slot] = true;
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! The scene as loaded from a file, in plain floats: what every loader produces and what both
+//! renderers start from.
+
+use std::fmt;
+
+/// A scene in scene units (f64 as read; the reference renderer works in f32).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneDesc {
+    /// Vertex positions.
+    pub positions: Vec<[f64; 3]>,
+    /// Vertex colours (linear, 1.0 is full).
+    pub colors: Vec<[f64; 3]>,
+    /// Triangles, as vertex indices.
+    pub triangles: Vec<[u32; 3]>,
+    /// Camera position.
+    pub eye: [f64; 3],
+    /// Point the camera looks at.
+    pub lookat: [f64; 3],
+    /// Up direction.
+    pub up: [f64; 3],
+    /// Focal length (sensor units).
+    pub focal: f64,
+    /// Sensor width and height (sensor units).
+    pub sensor: [f64; 2],
+    /// Image width (columns) and height (rows), pixels.
+    pub image: [usize; 2],
+    /// Ambient, diffuse, specular coefficients.
+    pub ka: f64,
+    /// Diffuse coefficient.
+    pub kd: f64,
+    /// Specular coefficient.
+    pub ks: f64,
+    /// Phong exponent (a whole number).
+    pub n: f64,
+    /// Ambient intensity per channel.
+    pub ambient: [f64; 3],
+    /// Point lights: position and intensity per channel.
+    pub lights: Vec<LightDesc>,
+    /// Background colour (1.0 is full).
+    pub background: [f64; 3],
+}
+
+/// A point light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightDesc {
+    /// Position in scene units.
+    pub position: [f64; 3],
+    /// Intensity per channel.
+    pub intensity: [f64; 3],
+}
+
+/// Largest image width or height accepted (the core's limit), checked before any allocation.
+pub const MAX_IMAGE_DIM: usize = fixshade_core::MAX_IMAGE_DIM as usize;
+
+/// A problem with a scene, named for the user.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SceneError(pub String);
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// Shorthand for building a [`SceneError`].
+pub fn err<T>(msg: impl Into<String>) -> Result<T, SceneError> {
+    Err(SceneError(msg.into()))
+}
+
+impl SceneDesc {
+    /// Checks what every renderer needs: finite numbers, sizes, indices, lens, camera, ranges.
+    /// Loaders call it; the message names the offending field.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        if self.colors.len() != self.positions.len() {
+            return err(format!(
+                "{} vertices but {} vertex colours",
+                self.positions.len(),
+                self.colors.len()
+            ));
+        }
+        for (i, p) in self.positions.iter().enumerate() {
+            finite3(p, &format!("vertex {i}"))?;
+        }
+        for (i, c) in self.colors.iter().enumerate() {
+            finite3(c, &format!("colour of vertex {i}"))?;
+            if c.iter().any(|&v| !(0.0..16.0).contains(&v)) {
+                return err(format!(
+                    "colour of vertex {i} is {c:?}: channels must lie in [0, 16)"
+                ));
+            }
+        }
+        let nv = self.positions.len();
+        for (t, tri) in self.triangles.iter().enumerate() {
+            if let Some(&i) = tri.iter().find(|&&i| i as usize >= nv) {
+                return err(format!(
+                    "triangle {t} names vertex {i}, but there are {nv} vertices"
+                ));
+            }
+        }
+        finite3(&self.eye, "camera eye")?;
+        finite3(&self.lookat, "camera lookat")?;
+        finite3(&self.up, "camera up")?;
+        if self.eye == self.lookat {
+            return err("camera eye and lookat coincide");
+        }
+        let f = sub(self.lookat, self.eye);
+        let c = cross(self.up, f);
+        if c == [0.0; 3] {
+            return err("camera up is zero or parallel to the view direction");
+        }
+        for (name, v) in [
+            ("focal length", self.focal),
+            ("sensor width", self.sensor[0]),
+            ("sensor height", self.sensor[1]),
+        ] {
+            if !v.is_finite() || v <= 0.0 {
+                return err(format!("{name} must be a positive number (got {v})"));
+            }
+        }
+        let [w, h] = self.image;
+        if w == 0 || h == 0 || w > MAX_IMAGE_DIM || h > MAX_IMAGE_DIM {
+            return err(format!(
+                "image size {w}x{h}: each side must be 1..={MAX_IMAGE_DIM} pixels"
+            ));
+        }
+        for (name, v) in [("ka", self.ka), ("kd", self.kd), ("ks", self.ks)] {
+            coefficient(v, name)?;
+        }
+        if !self.n.is_finite() || self.n < 0.0 || self.n > 65535.0 || self.n.fract() != 0.0 {
+            return err(format!(
+                "Phong exponent n must be a whole number in 0..=65535 (got {})",
+                self.n
+            ));
+        }
+        for (k, v) in self.ambient.iter().enumerate() {
+            coefficient(*v, &format!("ambient intensity Ia[{k}]"))?;
+        }
+        if self.lights.len() > fixshade_core::MAX_LIGHTS {
+            return err(format!(
+                "{} lights: at most {} are supported",
+                self.lights.len(),
+                fixshade_core::MAX_LIGHTS
+            ));
+        }
+        for (i, l) in self.lights.iter().enumerate() {
+            finite3(&l.position, &format!("light {i} position"))?;
+            for (k, v) in l.intensity.iter().enumerate() {
+                coefficient(*v, &format!("light {i} intensity[{k}]"))?;
+            }
+        }
+        finite3(&self.background, "background colour")?;
+        Ok(())
+    }
+}
+
+fn finite3(v: &[f64; 3], what: &str) -> Result<(), SceneError> {
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(())
+    } else {
+        err(format!("{what} is not finite: {v:?}"))
+    }
+}
+
+fn coefficient(v: f64, what: &str) -> Result<(), SceneError> {
+    if v.is_finite() && (0.0..65536.0).contains(&v) {
+        Ok(())
+    } else {
+        err(format!("{what} must be a number in [0, 65536) (got {v})"))
+    }
+}
+
+/// `a - b`.
+pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// `a x b`.
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
