@@ -31,7 +31,12 @@ impl Camera {
     /// assert_eq!(cam.to_camera([0, 0, 0]), [0, 0, 1000]);
     /// assert_eq!(cam.to_camera([7, 0, 1000]), [7, 0, 0]);
     /// ```
-    pub fn look_at(eye: Position, target: Position, up: [i32; 3], near: i32) -> Result<Camera, Error> {
+    pub fn look_at(
+        eye: Position,
+        target: Position,
+        up: [i32; 3],
+        near: i32,
+    ) -> Result<Camera, Error> {
         if eye.iter().any(|c| c.unsigned_abs() > MAX_COORD as u32) {
             return Err(Error::CoordinateOutOfRange { vertex: usize::MAX });
         }
@@ -54,7 +59,8 @@ impl Camera {
         // Bring to below 2^62 before the i64 normalization (keeps 62 significant bits).
         let bits = 128 - max.leading_zeros();
         let sh = bits.saturating_sub(62);
-        let u = normalize_q30_i64(u_raw.map(|c| (c >> sh) as i64)).ok_or(Error::UpParallelToView)?;
+        let u =
+            normalize_q30_i64(u_raw.map(|c| (c >> sh) as i64)).ok_or(Error::UpParallelToView)?;
         // r = f x u; both unit in Q1.30, products in Q2.60 (< 2^61), differences < 2^62.
         let cross = |a: [i32; 3], b: [i32; 3]| -> [i64; 3] {
             let m = |i: usize, j: usize| a[i] as i64 * b[j] as i64;
@@ -113,7 +119,11 @@ pub struct Projection {
 impl Projection {
     /// Checks the lens and the image size (1..=`MAX_IMAGE_DIM` each way).
     pub fn new(lens: &Lens, width: usize, height: usize) -> Result<Projection, Error> {
-        if width == 0 || height == 0 || width > MAX_IMAGE_DIM as usize || height > MAX_IMAGE_DIM as usize {
+        if width == 0
+            || height == 0
+            || width > MAX_IMAGE_DIM as usize
+            || height > MAX_IMAGE_DIM as usize
+        {
             return Err(Error::BadImageSize { width, height });
         }
         let (f, sw, sh) = (
@@ -210,7 +220,10 @@ mod tests {
     #[test]
     fn look_at_axes() {
         let cam = Camera::look_at([0, 0, 1000], [0, 0, 0], [0, 1, 0], 1).unwrap();
-        assert_eq!(cam.basis, [[1 << 30, 0, 0], [0, 1 << 30, 0], [0, 0, -(1 << 30)]]);
+        assert_eq!(
+            cam.basis,
+            [[1 << 30, 0, 0], [0, 1 << 30, 0], [0, 0, -(1 << 30)]]
+        );
         assert_eq!(cam.to_camera([0, 50, 0]), [0, 50, 1000]);
         // Seen from -z, world +x is on the camera's left.
         let cam = Camera::look_at([0, 0, -1000], [0, 0, 0], [0, 1, 0], 1).unwrap();
@@ -226,7 +239,10 @@ mod tests {
 
     #[test]
     fn camera_errors() {
-        assert_eq!(Camera::look_at([1, 2, 3], [1, 2, 3], [0, 1, 0], 1), Err(Error::EyeAtLookAt));
+        assert_eq!(
+            Camera::look_at([1, 2, 3], [1, 2, 3], [0, 1, 0], 1),
+            Err(Error::EyeAtLookAt)
+        );
         assert_eq!(
             Camera::look_at([0, 0, 10], [0, 0, 0], [0, 0, 7], 1),
             Err(Error::UpParallelToView)
@@ -235,7 +251,10 @@ mod tests {
             Camera::look_at([0, 0, 10], [0, 0, 0], [0, 0, 0], 1),
             Err(Error::UpParallelToView)
         );
-        assert_eq!(Camera::look_at([0, 0, 10], [0, 0, 0], [0, 1, 0], 0), Err(Error::BadNearPlane));
+        assert_eq!(
+            Camera::look_at([0, 0, 10], [0, 0, 0], [0, 1, 0], 0),
+            Err(Error::BadNearPlane)
+        );
         // Nearly parallel is valid: 1 part in 2^30.
         let cam = Camera::look_at([0, 0, 1 << 28], [0, 0, 0], [1, 0, 1 << 30], 1).unwrap();
         assert_eq!(cam.basis[1], [1 << 30, 0, 0]);

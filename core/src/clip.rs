@@ -44,7 +44,11 @@ pub(crate) fn clip_polygon<const K: usize>(
                 let _ = next.push(a);
             }
             if (fa >= 0) != (fb >= 0) {
-                let (inside, outside, fi, fo) = if fa >= 0 { (a, b, fa, fb) } else { (b, a, fb, fa) };
+                let (inside, outside, fi, fo) = if fa >= 0 {
+                    (a, b, fa, fb)
+                } else {
+                    (b, a, fb, fa)
+                };
                 let _ = next.push(intersect(&inside, &outside, fi, fo));
             }
         }

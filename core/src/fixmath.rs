@@ -46,7 +46,7 @@ pub fn rsqrt(s: u64) -> Option<(u32, u32)> {
     }
     let sh = s.leading_zeros() & !1; // even, 0..=62
     let m = s << sh; // m in [2^62, 2^64)
-    // x in Q0.30: [2^28, 2^30).
+                     // x in Q0.30: [2^28, 2^30).
     let x = m >> 34;
     let k = ((m >> 56) - 64) as usize; // top 8 bits in [64, 256)
     let mut y = RSQRT_SEED[k] as u64; // Q1.30, in (2^30, 2^31]
@@ -169,7 +169,19 @@ mod tests {
 
     #[test]
     fn isqrt_exact_on_edges() {
-        for x in [0u64, 1, 2, 3, 4, 15, 16, 17, u32::MAX as u64, u64::MAX, (1 << 62) - 1] {
+        for x in [
+            0u64,
+            1,
+            2,
+            3,
+            4,
+            15,
+            16,
+            17,
+            u32::MAX as u64,
+            u64::MAX,
+            (1 << 62) - 1,
+        ] {
             let r = isqrt_u64(x) as u64;
             assert!(r * r <= x);
             assert!((r + 1).checked_mul(r + 1).is_none_or(|sq| sq > x));
@@ -184,7 +196,10 @@ mod tests {
         let mut n = 0u64;
         while n < 400_000 {
             let (y, e) = rsqrt(s).unwrap();
-            assert!((1u32 << 30..=(1u32 << 31) + 4).contains(&y), "y {y} for {s}");
+            assert!(
+                (1u32 << 30..=(1u32 << 31) + 4).contains(&y),
+                "y {y} for {s}"
+            );
             let got = y as f64 * 2f64.powi(-(e as i32));
             let want = 1.0 / (s as f64).sqrt();
             worst = worst.max(rel(got, want));
@@ -229,7 +244,12 @@ mod tests {
                 worst = worst.max((u[k] as f64 - want).abs());
             }
         }
-        for v in [[i32::MIN, i32::MIN, i32::MIN], [i32::MAX, 0, 0], [1, 0, 0], [0, 0, -1]] {
+        for v in [
+            [i32::MIN, i32::MIN, i32::MIN],
+            [i32::MAX, 0, 0],
+            [1, 0, 0],
+            [0, 0, -1],
+        ] {
             let u = normalize_q15(v).unwrap();
             assert!(u.iter().all(|c| c.abs() <= UNIT15));
         }
@@ -279,7 +299,10 @@ mod tests {
                 worst_n = worst_n.max((got - want).abs());
             }
             std::println!("powi_q30 n={n} worst absolute error {worst_n:e}");
-            assert!(worst_n <= n.max(1) as f64 * 2f64.powi(-31), "n {n}: {worst_n:e}");
+            assert!(
+                worst_n <= n.max(1) as f64 * 2f64.powi(-31),
+                "n {n}: {worst_n:e}"
+            );
         }
         assert_eq!(powi_q30(0, 0), 1 << 30);
         assert_eq!(powi_q30(1 << 30, 200), 1 << 30);

@@ -159,11 +159,14 @@ mod tests {
             assert_eq!(to_u8(c), 120);
         }
         // Each component alone.
-        let amb = LightModel::new(&m, &[light(1.0)], Components::AMBIENT).intensity(n, n, &[l], HALF);
+        let amb =
+            LightModel::new(&m, &[light(1.0)], Components::AMBIENT).intensity(n, n, &[l], HALF);
         assert_eq!(to_u8(amb[0]), 5); // 0.02 * 255 = 5.1
-        let dif = LightModel::new(&m, &[light(1.0)], Components::DIFFUSE).intensity(n, n, &[l], HALF);
+        let dif =
+            LightModel::new(&m, &[light(1.0)], Components::DIFFUSE).intensity(n, n, &[l], HALF);
         assert_eq!(to_u8(dif[0]), 51); // 0.2 * 255
-        let spe = LightModel::new(&m, &[light(1.0)], Components::SPECULAR).intensity(n, n, &[l], HALF);
+        let spe =
+            LightModel::new(&m, &[light(1.0)], Components::SPECULAR).intensity(n, n, &[l], HALF);
         assert_eq!(to_u8(spe[0]), 64); // 0.25 * 255 = 63.75
     }
 
@@ -172,9 +175,18 @@ mod tests {
         let m = material(0.5, 1.0, 1.0, 1, 1.0);
         let model = LightModel::new(&m, &[light(1.0)], Components::ALL);
         let amb = 1 << 15;
-        assert_eq!(model.intensity([0, 0, S], [0, 0, S], &[[0, 0, -S]], HALF), [amb; 3]);
-        assert_eq!(model.intensity([0; 3], [0, 0, S], &[[0, 0, S]], HALF), [amb; 3]);
-        assert_eq!(model.intensity([0, 0, S], [0, 0, S], &[[0; 3]], HALF), [amb; 3]);
+        assert_eq!(
+            model.intensity([0, 0, S], [0, 0, S], &[[0, 0, -S]], HALF),
+            [amb; 3]
+        );
+        assert_eq!(
+            model.intensity([0; 3], [0, 0, S], &[[0, 0, S]], HALF),
+            [amb; 3]
+        );
+        assert_eq!(
+            model.intensity([0, 0, S], [0, 0, S], &[[0; 3]], HALF),
+            [amb; 3]
+        );
     }
 
     #[test]

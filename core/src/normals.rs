@@ -52,7 +52,10 @@ pub fn vertex_normals<I: VertexIndex>(
     normals: &mut [Normal],
     sums: &mut [[i32; 3]],
 ) -> Result<(), Error> {
-    for (buf, len) in [(BufferKind::Normals, normals.len()), (BufferKind::Normals, sums.len())] {
+    for (buf, len) in [
+        (BufferKind::Normals, normals.len()),
+        (BufferKind::Normals, sums.len()),
+    ] {
         if len != positions.len() {
             return Err(Error::BufferSize {
                 buffer: buf,
@@ -141,7 +144,10 @@ mod tests {
         let mut sums = [[0; 3]; 4];
         vertex_normals(&p, &t, &mut normals, &mut sums).unwrap();
         let r = as_f64(&normals[0]);
-        assert!(r[0].abs() < 1e-4 && r[1].abs() < 1e-4 && (r[2] - 1.0).abs() < 1e-4, "{r:?}");
+        assert!(
+            r[0].abs() < 1e-4 && r[1].abs() < 1e-4 && (r[2] - 1.0).abs() < 1e-4,
+            "{r:?}"
+        );
 
         // A triangle and its mirror image cancel: the documented fallback is the zero normal.
         let p = [[0, 0, 0], [100, 0, 0], [0, 100, 0]];

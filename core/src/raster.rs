@@ -89,7 +89,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         let a = sign * (dv1 * dy2 - dv2 * dy1);
         let b = sign * (dv2 * dx1 - dv1 * dx2);
         let (ar, br) = (a as i128 * r, b as i128 * r); // < 2^119
-        // Per pixel (2^8 Q.8 units) with F fraction bits: (a r) 2^(8+F) / 2^(62+s).
+                                                       // Per pixel (2^8 Q.8 units) with F fraction bits: (a r) 2^(8+F) / 2^(62+s).
         let sh_step = 62 + s - SUBPIXEL_BITS - PLANE_FRACTION;
         p.step_x[k] = (ar >> sh_step) as i64;
         p.step_y[k] = (br >> sh_step) as i64;
@@ -121,8 +121,8 @@ impl Edge {
         let dy = yb - ya; // (0, 2^24)
         let dx = xb - xa; // |dx| < 2^24
         let den = ONE * dy; // < 2^32
-        // x(yc) - 1/2 = ((xa - 128) dy + (yc - ya) dx) / dy with yc = 256 j + 128; all terms
-        // below 2^49.
+                            // x(yc) - 1/2 = ((xa - 128) dy + (yc - ya) dx) / dy with yc = 256 j + 128; all terms
+                            // below 2^49.
         let num = (xa - HALF) * dy + (ONE * j + HALF - ya) * dx;
         let first = ceil_div(num, den);
         let step = ONE * dx;
@@ -200,6 +200,44 @@ pub(crate) fn fill_triangle<const N: usize>(
     }
 }
 
+/// Largest screen coordinate magnitude [`triangle_spans`] accepts, in Q.8 pixels (2^23).
+pub const MAX_SCREEN_Q8: i32 = 1 << 23;
+
+/// The covered pixel runs of one screen-space triangle (corners in Q.8 pixels, within
+/// ±[`MAX_SCREEN_Q8`]): calls `span(row, first, end)` for each row of `rows` with a non-empty
+/// run inside `0..width`, by the same fill rule as the renderer. Returns `false`, drawing
+/// nothing, for corners out of range.
+///
+/// ```
+/// let mut covered = 0;
+/// // The upper-left half of a 4 x 4 pixel square: 3 + 2 + 1 centres (those on the diagonal
+/// // belong to the other half).
+/// let q = |x: i32, y: i32| [x * 256, y * 256];
+/// fixshade_core::raster::triangle_spans([q(0, 0), q(4, 0), q(0, 4)], 0..4, 4, |_, a, b| covered += b - a);
+/// assert_eq!(covered, 6);
+/// ```
+pub fn triangle_spans(
+    corners: [[i32; 2]; 3],
+    rows: core::ops::Range<i64>,
+    width: i64,
+    span: impl FnMut(i64, i64, i64),
+) -> bool {
+    if corners
+        .iter()
+        .flatten()
+        .any(|c| c.unsigned_abs() > MAX_SCREEN_Q8 as u32)
+    {
+        return false;
+    }
+    let v = corners.map(|[x, y]| RasterVertex {
+        x,
+        y,
+        values: [0i32; 0],
+    });
+    fill_triangle(&v, rows, width, span);
+    true
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;
@@ -230,7 +268,11 @@ mod tests {
 
     fn art(w: usize, buf: &[u8]) -> Vec<std::string::String> {
         buf.chunks(w)
-            .map(|r| r.iter().map(|&c| if c == 0 { '.' } else { (b'0' + c) as char }).collect())
+            .map(|r| {
+                r.iter()
+                    .map(|&c| if c == 0 { '.' } else { (b'0' + c) as char })
+                    .collect()
+            })
             .collect()
     }
 
@@ -245,7 +287,12 @@ mod tests {
     #[test]
     fn shared_edge_is_drawn_once() {
         // A square split along its diagonal; the diagonal passes through pixel centres.
-        let (a, b, c, d) = (vert(0.5, 0.5), vert(4.5, 0.5), vert(4.5, 4.5), vert(0.5, 4.5));
+        let (a, b, c, d) = (
+            vert(0.5, 0.5),
+            vert(4.5, 0.5),
+            vert(4.5, 4.5),
+            vert(0.5, 4.5),
+        );
         let buf = hits(6, 6, &[[a, b, c], [a, c, d]]);
         assert_eq!(
             art(6, &buf),
@@ -268,9 +315,21 @@ mod tests {
     #[test]
     fn planes_interpolate_exactly_at_vertices() {
         let t = [
-            RasterVertex { x: 128, y: 128, values: [1000, -5] },
-            RasterVertex { x: 10 * 256 + 128, y: 128, values: [2000, 5] },
-            RasterVertex { x: 128, y: 20 * 256 + 128, values: [3000, 1 << 30] },
+            RasterVertex {
+                x: 128,
+                y: 128,
+                values: [1000, -5],
+            },
+            RasterVertex {
+                x: 10 * 256 + 128,
+                y: 128,
+                values: [2000, 5],
+            },
+            RasterVertex {
+                x: 128,
+                y: 20 * 256 + 128,
+                values: [3000, 1 << 30],
+            },
         ];
         let p = planes(&t).unwrap();
         let f = |i, j, k: usize| (p.at(i, j)[k] + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION;

@@ -6,7 +6,7 @@ use crate::clip::{clip_polygon, ClipVertex, Polygon};
 use crate::fixmath::bit_length;
 use crate::fragment;
 use crate::light::LightModel;
-use crate::raster::{fill_triangle, planes, signed_area, RasterVertex};
+use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex};
 use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Shading, VertexIndex, MAX_LIGHTS,
     MAX_LIGHT_COORD,
@@ -71,7 +71,10 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             });
         }
         for (light, l) in scene.lights.iter().enumerate() {
-            if l.position.iter().any(|c| c.unsigned_abs() > MAX_LIGHT_COORD as u64) {
+            if l.position
+                .iter()
+                .any(|c| c.unsigned_abs() > MAX_LIGHT_COORD as u64)
+            {
                 return Err(Error::LightOutOfRange { light });
             }
         }
@@ -147,7 +150,10 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             });
         }
         let n = rows.len() * w;
-        for (buffer, len) in [(BufferKind::Color, colors.len()), (BufferKind::Depth, depth.len())] {
+        for (buffer, len) in [
+            (BufferKind::Color, colors.len()),
+            (BufferKind::Depth, depth.len()),
+        ] {
             if len != n {
                 return Err(Error::BufferSize {
                     buffer,
@@ -164,8 +170,14 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             width: w,
             rows: rows.start as i64..rows.end as i64,
         };
+        let band = target.rows.clone();
         match (self.options.shading, self.model.lights.len()) {
-            (Shading::Gouraud, _) => self.draw::<3, 5, C>(&mut target, GouraudAttrs, fragment::gouraud),
+            (Shading::Gouraud, _) => {
+                let shade = fragment::gouraud;
+                self.draw::<3, 5>(band, GouraudAttrs, |p, j, i0, i1| {
+                    target.span(p, j, i0, i1, &shade)
+                })
+            }
             (Shading::Phong, 0) => self.draw_phong::<9, 11, C>(&mut target),
             (Shading::Phong, 1) => self.draw_phong::<12, 14, C>(&mut target),
             (Shading::Phong, 2) => self.draw_phong::<15, 17, C>(&mut target),
@@ -175,23 +187,60 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         Ok(())
     }
 
+    /// Counts, for each pixel of rows `rows`, how many triangles cover it (no depth test), into
+    /// `hits` (`rows.len() * width` entries, saturating at 255): the same clip and fill path as
+    /// [`Frame::render_band`], for checking coverage (each pixel of a closed surface seen from
+    /// inside is hit exactly once).
+    pub fn count_coverage(&self, rows: Range<usize>, hits: &mut [u8]) -> Result<(), Error> {
+        let w = self.width();
+        if rows.start >= rows.end || rows.end > self.height() {
+            return Err(Error::BadBand {
+                first: rows.start,
+                end: rows.end,
+                height: self.height(),
+            });
+        }
+        if hits.len() != rows.len() * w {
+            return Err(Error::BufferSize {
+                buffer: BufferKind::Color,
+                expected: rows.len() * w,
+                actual: hits.len(),
+            });
+        }
+        hits.fill(0);
+        let first = rows.start as i64;
+        self.draw::<3, 5>(first..rows.end as i64, GouraudAttrs, |_, j, i0, i1| {
+            let row = (j - first) as usize * w;
+            for h in &mut hits[row + i0 as usize..row + i1 as usize] {
+                *h = h.saturating_add(1);
+            }
+        });
+        Ok(())
+    }
+
     fn draw_phong<const K: usize, const N: usize, C: PixelColor + From<Rgb888>>(
         &self,
         target: &mut Target<'_, C>,
     ) {
         let model = &self.model;
-        self.draw::<K, N, C>(target, PhongAttrs, |acc: &[i64; N]| fragment::phong(acc, model));
+        let shade = |acc: &[i64; N]| fragment::phong(acc, model);
+        let band = target.rows.clone();
+        self.draw::<K, N>(band, PhongAttrs, |p, j, i0, i1| {
+            target.span(p, j, i0, i1, &shade)
+        });
     }
 
-    /// Clips, fills and shades every triangle. `attrs` gives each corner's `K` attributes;
-    /// `shade` turns a pixel's `N = K + 2` accumulators into its colour.
-    fn draw<const K: usize, const N: usize, C: PixelColor + From<Rgb888>>(
+    /// Clips and fills every triangle of the mesh that reaches rows `band`. `attrs` gives each
+    /// corner's `K` attributes; `span(planes, j, i0, i1)` receives each covered run of pixels
+    /// with the triangle's `N = K + 2` interpolation planes.
+    fn draw<const K: usize, const N: usize>(
         &self,
-        target: &mut Target<'_, C>,
+        band: Range<i64>,
         attrs: impl Attributes<K>,
-        shade: impl Fn(&[i64; N]) -> [u8; 3],
+        mut span: impl FnMut(&Planes<N>, i64, i64, i64),
     ) {
         const { assert!(N == K + 2) };
+        let width = self.width() as i64;
         let mesh = &self.scene.mesh;
         let near = self.scene.camera.near();
         for tri in mesh.triangles() {
@@ -206,7 +255,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 let (y_min, y_max) = pv.iter().fold((i32::MAX, i32::MIN), |(a, b), v| {
                     (a.min(v.screen[1]), b.max(v.screen[1]))
                 });
-                if (y_max as i64) < target.rows.start * 256 || (y_min as i64) >= target.rows.end * 256 {
+                if (y_max as i64) < band.start * 256 || (y_min as i64) >= band.end * 256 {
                     continue;
                 }
             }
@@ -271,10 +320,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             for i in 1..rv.len() - 1 {
                 let t = fan(i);
                 if let Some(p) = planes(&t) {
-                    let rows = target.rows.clone();
-                    fill_triangle(&t, rows, target.width as i64, |j, i0, i1| {
-                        target.span(&p, j, i0, i1, &shade);
-                    });
+                    fill_triangle(&t, band.clone(), width, |j, i0, i1| span(&p, j, i0, i1));
                 }
             }
         }
@@ -294,7 +340,7 @@ impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
     #[inline]
     fn span<const N: usize>(
         &mut self,
-        p: &crate::raster::Planes<N>,
+        p: &Planes<N>,
         j: i64,
         i0: i64,
         i1: i64,
@@ -356,7 +402,12 @@ impl<const K: usize> Attributes<K> for PhongAttrs {
         for target in targets {
             // to-target vectors at the three corners (|.| < 2^61), one shift for all three.
             let d = p.map(|p| [0, 1, 2].map(|k| target[k] - p[k] as i64));
-            let m = d.iter().flatten().map(|c| c.unsigned_abs()).max().unwrap_or(0);
+            let m = d
+                .iter()
+                .flatten()
+                .map(|c| c.unsigned_abs())
+                .max()
+                .unwrap_or(0);
             let sh = bit_length(m).saturating_sub(16);
             for (o, v) in out.iter_mut().zip(d.iter()) {
                 for k in 0..3 {

@@ -24,13 +24,19 @@ impl ErrorStats {
     /// Whether the figures meet the project's tolerances: mean <= 0.5, p99 <= 2, at most 0.1%
     /// of object pixels off by more than 16.
     pub fn within_tolerance(&self) -> bool {
-        self.mean <= 0.5 && self.p99 <= 2 && (self.off16 as f64) <= 0.001 * self.object_pixels as f64
+        self.mean <= 0.5
+            && self.p99 <= 2
+            && (self.off16 as f64) <= 0.001 * self.object_pixels as f64
     }
 }
 
 /// Compares `a` with `b` (same size).
 pub fn compare(a: &RefImage, b: &RefImage) -> ErrorStats {
-    assert_eq!((a.width, a.height), (b.width, b.height), "images of different sizes");
+    assert_eq!(
+        (a.width, a.height),
+        (b.width, b.height),
+        "images of different sizes"
+    );
     let mut hist = [0usize; 256];
     let mut n = 0usize;
     let mut sum = 0u64;
@@ -93,7 +99,11 @@ pub fn heat_map(a: &RefImage, b: &RefImage) -> image::RgbImage {
             .unwrap_or(0)
             .min(16) as f32
             / 16.0;
-        let base = if a.covered[i] || b.covered[i] { 24.0 } else { 0.0 };
+        let base = if a.covered[i] || b.covered[i] {
+            24.0
+        } else {
+            0.0
+        };
         *p = image::Rgb([
             (base + (255.0 - base) * (3.0 * e).min(1.0)) as u8,
             (255.0 * (3.0 * e - 1.0).clamp(0.0, 1.0)) as u8,

@@ -53,13 +53,13 @@ impl CoreScene {
             .fold(0.0f64, |m, c| m.max(c.abs()));
         let e = grid_exponent(max);
         let s = 2f64.powi(e);
-        let to_grid = |c: f64| -> i32 { (c * s).round().clamp(-(MAX_COORD as f64), MAX_COORD as f64) as i32 };
+        let to_grid =
+            |c: f64| -> i32 { (c * s).round().clamp(-(MAX_COORD as f64), MAX_COORD as f64) as i32 };
         let positions: Vec<Position> = d.positions.iter().map(|p| p.map(to_grid)).collect();
         let eye = d.eye.map(to_grid);
         // Only the direction of lookat - eye and of up matter: scale each to full range.
         let dir = [0, 1, 2].map(|k| (d.lookat[k] - d.eye[k]) * s);
-        let target = scale_to(dir, (1u64 << 29) as f64)
-            .map(|v| v.round() as i64);
+        let target = scale_to(dir, (1u64 << 29) as f64).map(|v| v.round() as i64);
         let target = [0, 1, 2].map(|k| (eye[k] as i64 + target[k]) as i32);
         let up = scale_to(d.up, (1u64 << 30) as f64).map(|v| v.round() as i32);
         let camera = Camera::look_at(eye, target, up, DEFAULT_NEAR)
@@ -84,7 +84,8 @@ impl CoreScene {
                     p = p.map(|c| c * (MAX_LIGHT_COORD as f64 / m));
                 }
                 Light {
-                    position: p.map(|c| (c.round() as i64).clamp(-MAX_LIGHT_COORD, MAX_LIGHT_COORD)),
+                    position: p
+                        .map(|c| (c.round() as i64).clamp(-MAX_LIGHT_COORD, MAX_LIGHT_COORD)),
                     intensity: l.intensity.map(U16F16::saturating_from_num),
                 }
             })
@@ -105,7 +106,9 @@ impl CoreScene {
         let mut sums = vec![[0i32; 3]; positions.len()];
         vertex_normals(&positions, &d.triangles, &mut normals, &mut sums)
             .map_err(|e| SceneError(format!("normals: {e}")))?;
-        let bg = d.background.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
+        let bg = d
+            .background
+            .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
         Ok(CoreScene {
             positions,
             normals,
@@ -129,8 +132,13 @@ impl CoreScene {
 
     /// The core's view of this scene.
     pub fn scene(&self) -> Result<Scene<'_, u32>, SceneError> {
-        let mesh = Mesh::new(&self.positions, &self.normals, &self.colors, &self.triangles)
-            .map_err(|e| SceneError(format!("mesh: {e}")))?;
+        let mesh = Mesh::new(
+            &self.positions,
+            &self.normals,
+            &self.colors,
+            &self.triangles,
+        )
+        .map_err(|e| SceneError(format!("mesh: {e}")))?;
         Ok(Scene {
             mesh,
             camera: self.camera,

@@ -15,6 +15,7 @@ pub mod scene;
 
 pub use convert::{render_core, CoreBuffers, CoreScene};
 pub use reference::{render_reference, RefImage};
+pub use scene::LightDesc;
 pub use scene::{SceneDesc, SceneError};
 
 use fixshade_core::Options;

@@ -11,7 +11,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "fixshade", version, about = "Fixed-point Phong/Gouraud renderer")]
+#[command(
+    name = "fixshade",
+    version,
+    about = "Fixed-point Phong/Gouraud renderer"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -110,7 +114,11 @@ fn options(o: &RenderOpts) -> Result<Options, SceneError> {
             ShaderArg::Gouraud => Shading::Gouraud,
         },
         components: parse_components(&o.light)?,
-        culling: if o.cull { Culling::BackFaces } else { Culling::None },
+        culling: if o.cull {
+            Culling::BackFaces
+        } else {
+            Culling::None
+        },
     })
 }
 
@@ -162,7 +170,11 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 println!(
                     "rendered {} ({}) to {}",
                     scene_name(opts.scene.as_ref()),
-                    if reference { "f32 reference" } else { "fixed-point core" },
+                    if reference {
+                        "f32 reference"
+                    } else {
+                        "fixed-point core"
+                    },
                     output.display()
                 );
             }

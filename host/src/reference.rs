@@ -146,8 +146,16 @@ pub fn render_reference(scene: &SceneDesc, options: Options, near: f64) -> RefIm
         } else {
             [0.0; 3]
         },
-        kd: if comps.contains(Components::DIFFUSE) { scene.kd as f32 } else { 0.0 },
-        ks: if comps.contains(Components::SPECULAR) { scene.ks as f32 } else { 0.0 },
+        kd: if comps.contains(Components::DIFFUSE) {
+            scene.kd as f32
+        } else {
+            0.0
+        },
+        ks: if comps.contains(Components::SPECULAR) {
+            scene.ks as f32
+        } else {
+            0.0
+        },
         n: scene.n as f32,
         lights: scene
             .lights
@@ -235,7 +243,14 @@ pub fn render_reference(scene: &SceneDesc, options: Options, near: f64) -> RefIm
             .collect();
         for k in 1..poly.len() - 1 {
             let tri = [0, k, k + 1];
-            fill(&mut img, &mut zbuf, &tri.map(|i| screen[i]), &tri.map(|i| poly[i]), gouraud, &lighting);
+            fill(
+                &mut img,
+                &mut zbuf,
+                &tri.map(|i| screen[i]),
+                &tri.map(|i| poly[i]),
+                gouraud,
+                &lighting,
+            );
         }
     }
     img
@@ -250,7 +265,9 @@ fn fill(
     gouraud: bool,
     lighting: &Lighting,
 ) {
-    let edge = |a: [f32; 2], b: [f32; 2], p: [f32; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+    let edge = |a: [f32; 2], b: [f32; 2], p: [f32; 2]| {
+        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+    };
     let mut s = *s;
     let mut c = *c;
     let mut area = edge(s[0], s[1], s[2]);
@@ -265,10 +282,30 @@ fn fill(
     // With positive area (y down), an edge a->b is a top edge when horizontal going right, and
     // a left edge when going up.
     let owns = |a: [f32; 2], b: [f32; 2]| (a[1] == b[1] && b[0] > a[0]) || b[1] < a[1];
-    let x0 = s.iter().map(|p| p[0]).fold(f32::INFINITY, f32::min).floor().max(0.0) as usize;
-    let x1 = (s.iter().map(|p| p[0]).fold(f32::NEG_INFINITY, f32::max).ceil().min(img.width as f32)) as usize;
-    let y0 = s.iter().map(|p| p[1]).fold(f32::INFINITY, f32::min).floor().max(0.0) as usize;
-    let y1 = (s.iter().map(|p| p[1]).fold(f32::NEG_INFINITY, f32::max).ceil().min(img.height as f32)) as usize;
+    let x0 = s
+        .iter()
+        .map(|p| p[0])
+        .fold(f32::INFINITY, f32::min)
+        .floor()
+        .max(0.0) as usize;
+    let x1 = (s
+        .iter()
+        .map(|p| p[0])
+        .fold(f32::NEG_INFINITY, f32::max)
+        .ceil()
+        .min(img.width as f32)) as usize;
+    let y0 = s
+        .iter()
+        .map(|p| p[1])
+        .fold(f32::INFINITY, f32::min)
+        .floor()
+        .max(0.0) as usize;
+    let y1 = (s
+        .iter()
+        .map(|p| p[1])
+        .fold(f32::NEG_INFINITY, f32::max)
+        .ceil()
+        .min(img.height as f32)) as usize;
     let inv_z = c.map(|c| 1.0 / c.cam[2]);
     let edges = [(1, 2), (2, 0), (0, 1)]; // edge opposite vertex k
     for y in y0..y1 {

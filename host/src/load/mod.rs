@@ -40,7 +40,8 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
             let dir = path.parent().unwrap_or(Path::new("."));
             load_toml(text, &|mesh: &str| {
                 let p = dir.join(mesh);
-                let b = read_file(&p).map_err(|e| SceneError(format!("mesh {}: {}", p.display(), e.0)))?;
+                let b = read_file(&p)
+                    .map_err(|e| SceneError(format!("mesh {}: {}", p.display(), e.0)))?;
                 String::from_utf8(b)
                     .map_err(|_| SceneError(format!("mesh {}: not UTF-8 text", p.display())))
             })
@@ -196,7 +197,12 @@ pub fn load_toml(
         let msg = e.message().to_string();
         let at = e
             .span()
-            .map(|s| format!(" (line {})", text[..s.start.min(text.len())].lines().count().max(1)))
+            .map(|s| {
+                format!(
+                    " (line {})",
+                    text[..s.start.min(text.len())].lines().count().max(1)
+                )
+            })
             .unwrap_or_default();
         SceneError(format!("{msg}{at}"))
     })?;
@@ -209,7 +215,10 @@ pub fn load_toml(
         }
         Ok(v as usize)
     };
-    let image = [size(t.image.width, "width")?, size(t.image.height, "height")?];
+    let image = [
+        size(t.image.width, "width")?,
+        size(t.image.height, "height")?,
+    ];
     let text = mesh(&t.mesh)?;
     let m = obj::parse_obj(&text).map_err(|e| SceneError(format!("mesh {}: {}", t.mesh, e.0)))?;
     let scene = SceneDesc {

@@ -53,7 +53,9 @@ pub fn parse_npy(bytes: &[u8]) -> Result<Array, String> {
         .ok_or("shape too large")?;
     let nbytes = (count as u64).saturating_mul(size as u64);
     if nbytes > MAX_ARRAY_BYTES {
-        return Err(format!("array of {nbytes} bytes exceeds the {MAX_ARRAY_BYTES}-byte limit"));
+        return Err(format!(
+            "array of {nbytes} bytes exceeds the {MAX_ARRAY_BYTES}-byte limit"
+        ));
     }
     let data = &bytes[start + hlen..];
     if (data.len() as u64) != nbytes {
@@ -126,7 +128,10 @@ fn parse_shape(text: &str) -> Result<Vec<usize>, String> {
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
-        .map(|s| s.parse::<usize>().map_err(|_| format!("bad shape entry '{s}'")))
+        .map(|s| {
+            s.parse::<usize>()
+                .map_err(|_| format!("bad shape entry '{s}'"))
+        })
         .collect()
 }
 
@@ -141,7 +146,10 @@ fn parse_descr(d: &str) -> Result<(char, char, usize), String> {
         .as_str()
         .parse()
         .map_err(|_| format!("unsupported dtype {d}"))?;
-    if !matches!((kind, size), ('f', 4 | 8) | ('i' | 'u', 1 | 2 | 4 | 8) | ('b', 1)) {
+    if !matches!(
+        (kind, size),
+        ('f', 4 | 8) | ('i' | 'u', 1 | 2 | 4 | 8) | ('b', 1)
+    ) {
         return Err(format!("unsupported dtype {d}"));
     }
     Ok((if endian == '>' { '>' } else { '<' }, kind, size))
@@ -178,20 +186,28 @@ pub fn load_npz(bytes: &[u8]) -> Result<SceneDesc, SceneError> {
     }
     let vec3 = |a: Array, key: &str| -> Result<[f64; 3], SceneError> {
         if a.values.len() != 3 || a.shape.iter().product::<usize>() != 3 {
-            return err(format!("key '{key}': shape {:?}, 3 values expected", a.shape));
+            return err(format!(
+                "key '{key}': shape {:?}, 3 values expected",
+                a.shape
+            ));
         }
         Ok([a.values[0], a.values[1], a.values[2]])
     };
     let scalar = |a: Array, key: &str| -> Result<f64, SceneError> {
         if a.values.len() != 1 {
-            return err(format!("key '{key}': shape {:?}, one value expected", a.shape));
+            return err(format!(
+                "key '{key}': shape {:?}, one value expected",
+                a.shape
+            ));
         }
         Ok(a.values[0])
     };
     let size = |a: Array, key: &str| -> Result<usize, SceneError> {
         let v = scalar(a, key)?;
         if !(v.is_finite() && v >= 1.0 && v.fract() == 0.0) {
-            return err(format!("key '{key}': image size must be a positive whole number (got {v})"));
+            return err(format!(
+                "key '{key}': image size must be a positive whole number (got {v})"
+            ));
         }
         if v > crate::scene::MAX_IMAGE_DIM as f64 {
             return err(format!(
@@ -319,7 +335,10 @@ mod tests {
 
     #[test]
     fn parses_types_and_shapes() {
-        let data: Vec<u8> = [1.5f32, -2.0, 3.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let data: Vec<u8> = [1.5f32, -2.0, 3.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
         let a = parse_npy(&npy("<f4", "(1, 3)", &data)).unwrap();
         assert_eq!(a.shape, [1, 3]);
         assert_eq!(a.values, [1.5, -2.0, 3.0]);

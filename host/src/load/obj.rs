@@ -35,10 +35,14 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
             "v" => {
                 let nums: Result<Vec<f64>, _> = parts.map(str::parse::<f64>).collect();
                 let nums = nums.map_err(|_| {
-                    SceneError(format!("line {line_no}: vertex has a value that is not a number"))
+                    SceneError(format!(
+                        "line {line_no}: vertex has a value that is not a number"
+                    ))
                 })?;
                 if nums.iter().any(|v| !v.is_finite()) {
-                    return err(format!("line {line_no}: vertex has a value that is not finite"));
+                    return err(format!(
+                        "line {line_no}: vertex has a value that is not finite"
+                    ));
                 }
                 let (p, c) = match nums.len() {
                     3 => ([nums[0], nums[1], nums[2]], DEFAULT_COLOR),
@@ -68,13 +72,21 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
                 for c in corners {
                     let first = c.split('/').next().unwrap_or("");
                     let i: i64 = first.parse().map_err(|_| {
-                        SceneError(format!("line {line_no}: face index '{c}' is not a whole number"))
+                        SceneError(format!(
+                            "line {line_no}: face index '{c}' is not a whole number"
+                        ))
                     })?;
                     if i == 0 {
-                        return err(format!("line {line_no}: face index 0 (OBJ indices start at 1)"));
+                        return err(format!(
+                            "line {line_no}: face index 0 (OBJ indices start at 1)"
+                        ));
                     }
                     // A negative index counts back from the vertices read so far.
-                    let abs = if i < 0 { m.positions.len() as i64 + i + 1 } else { i };
+                    let abs = if i < 0 {
+                        m.positions.len() as i64 + i + 1
+                    } else {
+                        i
+                    };
                     if abs < 1 {
                         return err(format!(
                             "line {line_no}: face index {i} reaches before the first vertex ({} read so far)",
@@ -85,7 +97,9 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
                 }
                 for k in 1..idx.len() - 1 {
                     if faces.len() >= MAX_ELEMENTS {
-                        return err(format!("line {line_no}: more than {MAX_ELEMENTS} triangles"));
+                        return err(format!(
+                            "line {line_no}: more than {MAX_ELEMENTS} triangles"
+                        ));
                     }
                     faces.push((line_no, [idx[0], idx[k], idx[k + 1]]));
                 }
@@ -116,8 +130,9 @@ mod tests {
 
     #[test]
     fn parses_fans_colours_and_relative_indices() {
-        let m = parse_obj("v 0 0 0 1 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf -4/1 -3//2 -2/3/4\n")
-            .unwrap();
+        let m =
+            parse_obj("v 0 0 0 1 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf -4/1 -3//2 -2/3/4\n")
+                .unwrap();
         assert_eq!(m.positions.len(), 4);
         assert_eq!(m.colors[0], [1.0, 0.0, 0.0]);
         assert_eq!(m.colors[1], DEFAULT_COLOR);

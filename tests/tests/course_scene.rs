@@ -1,0 +1,32 @@
+//! The course scene (`../shared/scenes/h3.npz`): both shaders, each light component alone and
+//! all together, core against the f32 reference, within the project's tolerances.
+
+use fixshade_tests::*;
+
+#[test]
+fn course_scene_within_tolerance_for_every_shader_and_component() {
+    let Some(scene) = course_scene() else { return };
+    for shading in SHADERS {
+        for (name, components) in COMPONENT_SETS {
+            let s =
+                assert_within_tolerance(&format!("h3 {name}"), &scene, opts(shading, components));
+            // The figures describe the real object: about 84 k pixels at 512 x 512.
+            assert!((80_000..90_000).contains(&s.object_pixels), "{s:?}");
+        }
+    }
+}
+
+#[test]
+fn course_scene_obj_matches_npz_mesh() {
+    let (Some(npz), Some(obj)) = (course_scene(), shared_scene("h3.obj")) else {
+        return;
+    };
+    let obj = fixshade::load::load_scene(&obj).expect("h3.obj loads");
+    assert_eq!(obj.positions.len(), npz.positions.len());
+    assert_eq!(obj.triangles, npz.triangles);
+    for (a, b) in obj.positions.iter().zip(&npz.positions) {
+        for k in 0..3 {
+            assert!((a[k] - b[k]).abs() < 1e-3, "{a:?} vs {b:?}");
+        }
+    }
+}

@@ -1,0 +1,41 @@
+//! The scale window: the course scene scaled uniformly by s (vertices, eye, lookat, lights)
+//! renders the same image, within tolerance of the reference, for s from 1e-3 to 1e4.
+
+use fixshade_tests::*;
+
+fn scaled(scene: &fixshade::SceneDesc, s: f64) -> fixshade::SceneDesc {
+    let mut d = scene.clone();
+    let m = |p: [f64; 3]| p.map(|c| c * s);
+    d.positions.iter_mut().for_each(|p| *p = m(*p));
+    d.eye = m(d.eye);
+    d.lookat = m(d.lookat);
+    for l in &mut d.lights {
+        l.position = m(l.position);
+    }
+    d
+}
+
+#[test]
+fn scale_window_1e_minus3_to_1e4() {
+    let Some(scene) = course_scene() else { return };
+    let base: Vec<_> = SHADERS
+        .iter()
+        .map(|&sh| fixshade::core_image(&scene, opts(sh, fixshade_core::Components::ALL)).unwrap())
+        .collect();
+    for e in -3..=4 {
+        let s = 10f64.powi(e);
+        let d = scaled(&scene, s);
+        for (k, &shading) in SHADERS.iter().enumerate() {
+            let o = opts(shading, fixshade_core::Components::ALL);
+            assert_within_tolerance(&format!("h3 x1e{e}"), &d, o);
+            // And the same image as at scale 1, within the same tolerance.
+            let img = fixshade::core_image(&d, o).unwrap();
+            let st = fixshade::compare::compare(&img, &base[k]);
+            println!(
+                "  x1e{e} {shading:?} vs x1: mean {:.4} max {}",
+                st.mean, st.max
+            );
+            assert!(st.within_tolerance(), "x1e{e} differs from x1: {st:?}");
+        }
+    }
+}
