@@ -189,7 +189,7 @@ impl Projection {
     /// Screen position in Q.8 pixels of a camera-space point inside all clip planes
     /// (`z >= near > 0` and within the guard band, so `|k x / z| <= 2^14` pixels).
     #[inline]
-    pub(crate) fn to_screen(&self, c: [i32; 3]) -> [i32; 2] {
+    pub(crate) fn project(&self, c: [i32; 3]) -> [i32; 2] {
         let (x, y, z) = (c[0] as i64, c[1] as i64, c[2] as i64);
         // k x / z in Q.8 = (k x) / (z << 8): k x < 2^61, z << 8 < 2^38.
         let den = z << 8;
@@ -269,11 +269,11 @@ mod tests {
         };
         let p = Projection::new(&lens, 100, 50).unwrap();
         // Centre of the image.
-        assert_eq!(p.to_screen([0, 0, 10]), [50 * 256, 25 * 256]);
+        assert_eq!(p.project([0, 0, 10]), [50 * 256, 25 * 256]);
         // x/z = 1 reaches the right sensor edge: px = (1 + 1) * 100 / 2 = 100.
-        assert_eq!(p.to_screen([10, 0, 10]), [100 * 256, 25 * 256]);
+        assert_eq!(p.project([10, 0, 10]), [100 * 256, 25 * 256]);
         // y/z = 1 reaches the top edge: py = 0.
-        assert_eq!(p.to_screen([0, 10, 10]), [50 * 256, 0]);
+        assert_eq!(p.project([0, 10, 10]), [50 * 256, 0]);
         assert!(Projection::new(&lens, 0, 5).is_err());
         assert!(Projection::new(&lens, 8193, 5).is_err());
         let bad = Lens {

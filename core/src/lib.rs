@@ -59,6 +59,8 @@
 #![no_std]
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
+// Fixed-point loops walk several parallel arrays by index; iterator chains would hide that.
+#![allow(clippy::needless_range_loop)]
 
 pub mod camera;
 mod clip;

@@ -284,7 +284,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 let s = if clipped == 0 {
                     screen[k]
                 } else {
-                    self.projection.to_screen(v.cam)
+                    self.projection.project(v.cam)
                 };
                 let _ = rv.push(RasterVertex {
                     x: s[0],

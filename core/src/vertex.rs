@@ -64,7 +64,7 @@ pub(crate) fn project_vertex(
     let cam = camera.to_camera(p);
     let outcode = projection.outcode(cam, camera.near());
     let screen = if outcode == 0 {
-        projection.to_screen(cam)
+        projection.project(cam)
     } else {
         [0; 2]
     };

@@ -301,12 +301,7 @@ fn fetch(zip: &mut zip::ZipArchive<Cursor<&[u8]>>, key: &str) -> Result<Option<A
 
 /// An `L x 3` array as rows (a single row of 3 is accepted as `1 x 3`).
 fn rows3(a: &Array, key: &str) -> Result<Vec<[f64; 3]>, SceneError> {
-    let ok = match a.shape.as_slice() {
-        [_, 3] => true,
-        [3] => true,
-        [0] => true,
-        _ => false,
-    };
+    let ok = matches!(a.shape.as_slice(), [_, 3] | [3] | [0]);
     if !ok {
         return err(format!("key '{key}': shape {:?}, N x 3 expected", a.shape));
     }
