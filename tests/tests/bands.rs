@@ -1,0 +1,135 @@
+//! Band rendering: every band height gives exactly the full frame's pixels (colour and depth),
+//! for both shaders and both colour formats, and bands drive an embedded-graphics `DrawTarget`.
+
+use embedded_graphics_core::draw_target::DrawTarget;
+use embedded_graphics_core::geometry::{OriginDimensions, Size};
+use embedded_graphics_core::pixelcolor::{PixelColor, Rgb565, Rgb888};
+use embedded_graphics_core::Pixel;
+use fixshade_core::{draw_band, Frame, ProjectedVertex};
+use fixshade_tests::*;
+use std::convert::Infallible;
+
+fn bands_match<C: PixelColor + From<Rgb888> + std::fmt::Debug>(
+    scene: &fixshade::SceneDesc,
+    black: C,
+) {
+    let core = fixshade::CoreScene::from_desc(scene).unwrap();
+    let s = core.scene().unwrap();
+    let (w, h) = (core.width, core.height);
+    for shading in SHADERS {
+        let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
+        let frame = Frame::new(
+            &s,
+            opts(shading, fixshade_core::Components::ALL),
+            w,
+            h,
+            &mut scratch,
+        )
+        .unwrap();
+        let mut full = vec![black; w * h];
+        let mut full_depth = vec![0u32; w * h];
+        frame.render(&mut full, &mut full_depth).unwrap();
+        for k in [1usize, 2, 7, 16, 100, h] {
+            let mut band = vec![black; w * k];
+            let mut depth = vec![0u32; w * k];
+            let mut y = 0;
+            while y < h {
+                let end = (y + k).min(h);
+                let n = (end - y) * w;
+                frame
+                    .render_band(y..end, &mut band[..n], &mut depth[..n])
+                    .unwrap();
+                assert!(
+                    band[..n] == full[y * w..end * w],
+                    "{shading:?} band {k} rows {y}..{end}"
+                );
+                assert!(
+                    depth[..n] == full_depth[y * w..end * w],
+                    "{shading:?} band {k} depth rows {y}..{end}"
+                );
+                y = end;
+            }
+        }
+    }
+}
+
+#[test]
+fn every_band_height_gives_the_full_frame_builtin_scene() {
+    let mut scene = fixshade::load::default_scene().unwrap();
+    scene.image = [160, 120];
+    bands_match(&scene, Rgb888::new(0, 0, 0));
+    bands_match(&scene, Rgb565::new(0, 0, 0));
+}
+
+#[test]
+fn every_band_height_gives_the_full_frame_course_scene() {
+    let Some(mut scene) = course_scene() else {
+        return;
+    };
+    scene.image = [240, 240];
+    bands_match(&scene, Rgb565::new(0, 0, 0));
+}
+
+/// A display that takes pixels through `fill_contiguous` (the default implementation calls
+/// `draw_iter`), as a driver would.
+struct Display {
+    size: Size,
+    pixels: Vec<Rgb565>,
+    draws: usize,
+}
+
+impl OriginDimensions for Display {
+    fn size(&self) -> Size {
+        self.size
+    }
+}
+
+impl DrawTarget for Display {
+    type Color = Rgb565;
+    type Error = Infallible;
+    fn draw_iter<I: IntoIterator<Item = Pixel<Rgb565>>>(
+        &mut self,
+        pixels: I,
+    ) -> Result<(), Infallible> {
+        self.draws += 1;
+        for Pixel(p, c) in pixels {
+            if p.x >= 0
+                && p.y >= 0
+                && (p.x as u32) < self.size.width
+                && (p.y as u32) < self.size.height
+            {
+                self.pixels[p.y as usize * self.size.width as usize + p.x as usize] = c;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn bands_drive_a_draw_target() {
+    let mut scene = fixshade::load::default_scene().unwrap();
+    scene.image = [96, 64];
+    let core = fixshade::CoreScene::from_desc(&scene).unwrap();
+    let s = core.scene().unwrap();
+    let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
+    let frame = Frame::new(&s, Default::default(), 96, 64, &mut scratch).unwrap();
+    let mut full = vec![Rgb565::new(0, 0, 0); 96 * 64];
+    let mut depth = vec![0u32; 96 * 64];
+    frame.render(&mut full, &mut depth).unwrap();
+    let mut display = Display {
+        size: Size::new(96, 64),
+        pixels: vec![Rgb565::new(0, 0, 0); 96 * 64],
+        draws: 0,
+    };
+    // Eight rows at a time: 96 * 8 colours and depths, as a small device would hold.
+    let mut band = [Rgb565::new(0, 0, 0); 96 * 8];
+    let mut band_depth = [0u32; 96 * 8];
+    for y in (0..64).step_by(8) {
+        frame
+            .render_band(y..y + 8, &mut band, &mut band_depth)
+            .unwrap();
+        draw_band(&mut display, &band, 96, y).unwrap();
+    }
+    assert_eq!(display.draws, 8);
+    assert!(display.pixels == full);
+}

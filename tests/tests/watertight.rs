@@ -1,0 +1,254 @@
+//! The fill rule: tilings cover every pixel exactly once (counted in a hit buffer), zero-area
+//! triangles draw nothing, and every triangle (slivers included) draws exactly the pixel centres
+//! it contains, by an exact integer oracle with the top-left rule.
+
+use fixshade_core::raster::triangle_spans;
+use fixshade_tests::*;
+
+/// Q.8 screen point.
+type P = [i32; 2];
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn range(&mut self, lo: i32, hi: i32) -> i32 {
+        lo + (self.next() % (hi - lo) as u64) as i32
+    }
+}
+
+fn hits(w: usize, h: usize, tris: &[[P; 3]]) -> Vec<u32> {
+    let mut buf = vec![0u32; w * h];
+    for t in tris {
+        assert!(triangle_spans(*t, 0..h as i64, w as i64, |j, a, b| {
+            for i in a..b {
+                buf[j as usize * w + i as usize] += 1;
+            }
+        }));
+    }
+    buf
+}
+
+/// The exact oracle: pixel centre (i+0.5, j+0.5) is covered when it is strictly inside all
+/// three edges, or on an edge that is a top or left edge (y down), for a triangle of nonzero
+/// area in either orientation.
+fn oracle(t: &[P; 3], w: usize, h: usize) -> Vec<u32> {
+    let mut buf = vec![0u32; w * h];
+    let [mut a, mut b, c] = *t;
+    let e = |p: P, q: P, x: i64, y: i64| -> i64 {
+        (q[0] as i64 - p[0] as i64) * (y - p[1] as i64)
+            - (q[1] as i64 - p[1] as i64) * (x - p[0] as i64)
+    };
+    let area = e(a, b, c[0] as i64, c[1] as i64);
+    if area == 0 {
+        return buf;
+    }
+    if area < 0 {
+        std::mem::swap(&mut a, &mut b);
+    }
+    let owns = |p: P, q: P| (p[1] == q[1] && q[0] > p[0]) || q[1] < p[1];
+    for j in 0..h {
+        for i in 0..w {
+            let (x, y) = (256 * i as i64 + 128, 256 * j as i64 + 128);
+            let inside = [(a, b), (b, c), (c, a)].iter().all(|&(p, q)| {
+                let v = e(p, q, x, y);
+                v > 0 || (v == 0 && owns(p, q))
+            });
+            if inside {
+                buf[j * w + i] = 1;
+            }
+        }
+    }
+    buf
+}
+
+#[test]
+fn every_triangle_draws_exactly_the_centres_it_contains() {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let (w, h) = (24, 20);
+    for n in 0..4000 {
+        let t: [P; 3] = match n % 4 {
+            // Anywhere, sub-pixel positions, partly off screen.
+            0 => [0; 3].map(|_| [rng.range(-1500, 7500), rng.range(-1500, 6500)]),
+            // Corners on pixel centres and pixel edges only (multiples of 128).
+            1 => [0; 3].map(|_| [rng.range(-4, 52) * 128, rng.range(-4, 44) * 128]),
+            // Slivers: the third corner within a few Q.8 units of the line through the first two.
+            2 => {
+                let a = [rng.range(0, 6000), rng.range(0, 5000)];
+                let b = [rng.range(0, 6000), rng.range(0, 5000)];
+                let m = [
+                    (a[0] + b[0]) / 2 + rng.range(-3, 4),
+                    (a[1] + b[1]) / 2 + rng.range(-3, 4),
+                ];
+                [a, b, m]
+            }
+            // Thin and tall, thinner than a pixel.
+            _ => {
+                let x = rng.range(0, 6000);
+                [
+                    [x, rng.range(-500, 200)],
+                    [x + rng.range(1, 200), rng.range(-500, 200)],
+                    [x + rng.range(-100, 100), rng.range(4000, 6000)],
+                ]
+            }
+        };
+        assert_eq!(hits(w, h, &[t]), oracle(&t, w, h), "triangle {n}: {t:?}");
+    }
+}
+
+#[test]
+fn zero_area_triangles_draw_nothing() {
+    let q = |x: i32, y: i32| [x * 256 + 17, y * 256 + 5];
+    for t in [
+        [q(1, 1), q(1, 1), q(9, 4)],
+        [q(3, 3), q(3, 3), q(3, 3)],
+        [q(0, 0), q(4, 4), q(8, 8)],
+        [q(0, 2), q(5, 2), q(9, 2)],
+        [q(2, 0), q(2, 5), q(2, 9)],
+    ] {
+        assert!(hits(12, 12, &[t]).iter().all(|&c| c == 0), "{t:?}");
+    }
+}
+
+/// A 48 x 40 pixel rectangle tiled by a jittered grid of points with random diagonals.
+fn tiling(rng: &mut Rng, cells: (usize, usize), snap: bool) -> Vec<[P; 3]> {
+    let (cx, cy) = cells;
+    let (w, h) = (48 * 256, 40 * 256);
+    let mut pts = vec![[0i32; 2]; (cx + 1) * (cy + 1)];
+    for j in 0..=cy {
+        for i in 0..=cx {
+            let mut x = (i * w / cx) as i32;
+            let mut y = (j * h / cy) as i32;
+            if i > 0 && i < cx {
+                x += rng.range(-((w / cx / 5) as i32), (w / cx / 5) as i32);
+            }
+            if j > 0 && j < cy {
+                y += rng.range(-((h / cy / 5) as i32), (h / cy / 5) as i32);
+            }
+            if snap {
+                // Onto pixel centres or edges: the hard cases for the tie rule.
+                x = (x + 64) / 128 * 128;
+                y = (y + 64) / 128 * 128;
+            }
+            pts[j * (cx + 1) + i] = [x, y];
+        }
+    }
+    let at = |i: usize, j: usize| pts[j * (cx + 1) + i];
+    let mut tris = Vec::new();
+    for j in 0..cy {
+        for i in 0..cx {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            if rng.next() % 2 == 0 {
+                tris.push([a, b, c]);
+                tris.push([a, c, d]);
+            } else {
+                tris.push([a, b, d]);
+                tris.push([b, c, d]);
+            }
+        }
+    }
+    tris
+}
+
+#[test]
+fn tilings_cover_every_pixel_exactly_once() {
+    let mut rng = Rng(12345);
+    for (cells, snap) in [
+        ((1, 1), false),
+        ((6, 5), false),
+        ((24, 20), false),
+        ((48, 40), false),
+        ((13, 7), true),
+        ((48, 40), true),
+    ] {
+        let tris = tiling(&mut rng, cells, snap);
+        let buf = hits(48, 40, &tris);
+        assert!(
+            buf.iter().all(|&c| c == 1),
+            "tiling {cells:?} snap {snap}: counts {:?}",
+            {
+                let mut s = buf.clone();
+                s.sort();
+                s.dedup();
+                s
+            }
+        );
+    }
+}
+
+#[test]
+fn fans_around_a_vertex_cover_every_pixel_once() {
+    // Centre on a pixel centre, on a pixel corner, and anywhere; fans of 3 to 64 triangles.
+    for centre in [
+        [20 * 256 + 128, 16 * 256 + 128],
+        [20 * 256, 16 * 256],
+        [19 * 256 + 77, 17 * 256 + 201],
+    ] {
+        for n in [3usize, 4, 7, 16, 64] {
+            // The rim: points on the boundary of the 40 x 32 rectangle, walked around it.
+            let (w, h) = (40 * 256i32, 32 * 256i32);
+            let per = 2 * (w + h);
+            let rim = |k: usize| -> P {
+                let s = (k as i64 * per as i64 / n as i64) as i32;
+                if s < w {
+                    [s, 0]
+                } else if s < w + h {
+                    [w, s - w]
+                } else if s < 2 * w + h {
+                    [w - (s - w - h), h]
+                } else {
+                    [0, h - (s - 2 * w - h)]
+                }
+            };
+            // Include the rectangle's corners so the fan covers it all.
+            let mut pts: Vec<P> = (0..n).map(rim).collect();
+            for c in [[0, 0], [w, 0], [w, h], [0, h]] {
+                if !pts.contains(&c) {
+                    pts.push(c);
+                }
+            }
+            let ang = |p: &P| ((p[1] - centre[1]) as f64).atan2((p[0] - centre[0]) as f64);
+            pts.sort_by(|a, b| ang(a).partial_cmp(&ang(b)).unwrap());
+            let tris: Vec<[P; 3]> = (0..pts.len())
+                .map(|k| [centre, pts[k], pts[(k + 1) % pts.len()]])
+                .collect();
+            let buf = hits(40, 32, &tris);
+            assert!(buf.iter().all(|&c| c == 1), "fan of {n} around {centre:?}");
+        }
+    }
+}
+
+/// Through the whole pipeline (camera, clipping, projection, fill): from inside a closed mesh
+/// every pixel is hit exactly once, also where triangles cross the near plane.
+#[test]
+fn closed_mesh_seen_from_inside_is_hit_exactly_once() {
+    for (eye, lookat) in [
+        ([0.1, 0.2, 0.05], [0.0, 0.0, -1.0]),
+        ([0.3, -0.4, 0.2], [1.0, 0.7, 0.3]),
+        ([0.0, 0.0, 0.0], [0.0, -1.0, 0.01]),
+    ] {
+        let mut scene = empty_scene([64, 48]);
+        add_sphere(&mut scene, [0.0, 0.0, 0.0], 1.0, [0.5; 3]);
+        scene.eye = eye;
+        scene.lookat = lookat;
+        scene.sensor = [2.0, 1.5];
+        let core = fixshade::CoreScene::from_desc(&scene).unwrap();
+        let s = core.scene().unwrap();
+        let mut scratch = vec![fixshade_core::ProjectedVertex::default(); core.positions.len()];
+        let frame =
+            fixshade_core::Frame::new(&s, Default::default(), 64, 48, &mut scratch).unwrap();
+        let mut hits = vec![0u8; 64 * 48];
+        frame.count_coverage(0..48, &mut hits).unwrap();
+        assert!(
+            hits.iter().all(|&c| c == 1),
+            "from {eye:?}: {:?}",
+            hits.chunks(64)
+                .map(|r| r.iter().map(|c| (b'0' + c) as char).collect::<String>())
+                .collect::<Vec<_>>()
+        );
+    }
+}
