@@ -13,9 +13,10 @@ pub struct Camera {
     near: i32,
 }
 
-/// The default near-plane distance in grid units: 2^12, that is 2^-16 of the largest
-/// coordinate magnitude of a scene that fills its grid.
-pub const DEFAULT_NEAR: i32 = 1 << 12;
+/// The default near-plane distance in grid units: 2^4, that is 2^-24 of the largest coordinate
+/// magnitude of a scene that fills its grid. Depth precision does not depend on it (each
+/// triangle's depth is normalized on its own), so it can be this small.
+pub const DEFAULT_NEAR: i32 = 1 << 4;
 
 impl Camera {
     /// `f = normalize(target - eye)`, `u = normalize(up - (up.f) f)`, `r = f x u`.
@@ -74,6 +75,41 @@ impl Camera {
         })
     }
 
+    /// Camera coordinates of any `i64` point (a light), as a mantissa and an exponent:
+    /// `m * 2^e` with the largest component of `m` in [2^29, 2^30) (or `m` zero). The rotation
+    /// runs in `i128` (`|p - eye| < 2^62`, basis Q1.30: products below 2^92).
+    pub(crate) fn to_camera_wide(&self, p: [i64; 3]) -> ([i32; 3], i32) {
+        let q = [0, 1, 2].map(|k| p[k] as i128 - self.eye[k] as i128);
+        let c = self
+            .basis
+            .map(|row| row[0] as i128 * q[0] + row[1] as i128 * q[1] + row[2] as i128 * q[2]);
+        let m = c.iter().map(|v| v.unsigned_abs()).max().unwrap_or(0);
+        if m == 0 {
+            return ([0; 3], 0);
+        }
+        let sh = (128 - m.leading_zeros()) as i32 - 30; // bring the top bit to 2^29
+        let v = c.map(|v| {
+            if sh >= 0 {
+                (v >> sh) as i32
+            } else {
+                (v << -sh) as i32
+            }
+        });
+        // c carries the basis's 2^30: the point is c 2^-30 = v 2^(sh - 30).
+        (v, sh - 30)
+    }
+
+    /// Rotates a direction (a normal, Q1.14) into camera axes, keeping Q1.14.
+    #[inline]
+    pub(crate) fn rotate_q14(&self, n: [i32; 3]) -> [i32; 3] {
+        self.basis.map(|row| {
+            let dot = row[0] as i64 * n[0] as i64
+                + row[1] as i64 * n[1] as i64
+                + row[2] as i64 * n[2] as i64;
+            ((dot + (1 << 29)) >> 30) as i32 // |dot| <= 2^44 (1 + eps)
+        })
+    }
+
     /// The near-plane distance, in grid units.
     pub fn near(&self) -> i32 {
         self.near
@@ -98,10 +134,11 @@ impl Camera {
     }
 }
 
-/// Sub-pixel bits of screen coordinates: positions are in Q.8 pixels.
-pub const SUBPIXEL_BITS: u32 = 8;
+/// Sub-pixel bits of screen coordinates: positions are in Q.12 pixels (1/4096 pixel), so a
+/// pixel centre is misclassified only within 1/8192 pixel of an edge.
+pub const SUBPIXEL_BITS: u32 = 12;
 /// Half-width of the guard band, in pixels from the image centre: geometry beyond it is clipped
-/// in camera space, so every screen coordinate stays below 2^15 pixels (2^23 in Q.8).
+/// in camera space, so every screen coordinate stays below 2^15 pixels (2^27 in Q.12).
 pub const GUARD_BAND: i64 = 1 << 14;
 
 /// The pinhole projection onto an image of `width x height` pixels:
@@ -137,7 +174,8 @@ impl Projection {
         // f < 2^32, pixels <= 2^13: (f * pixels) << 16 < 2^61.
         let kx = ((f * width as u64) << 16) / sw;
         let ky = ((f * height as u64) << 16) / sh;
-        if kx >= 1 << 31 || ky >= 1 << 31 || kx == 0 || ky == 0 {
+        // Below 1/16 pixel per unit of x/z the per-pixel ray (Q.28, see `ray`) could overflow.
+        if kx >= 1 << 31 || ky >= 1 << 31 || kx < 1 << 12 || ky < 1 << 12 {
             return Err(Error::BadLens);
         }
         Ok(Projection {
@@ -173,6 +211,20 @@ impl Projection {
         ]
     }
 
+    /// [`Projection::plane_values`] of a Q.16 point (`|c| < 2^46`), in `i128` (below 2^78).
+    pub(crate) fn plane_values_q16(&self, c: [i64; 3], near: i32) -> [i128; 5] {
+        let (x, y, z) = (c[0] as i128, c[1] as i128, c[2] as i128);
+        let gz = ((GUARD_BAND as i128) << 16) * z;
+        let (kx, ky) = (self.kx as i128, self.ky as i128);
+        [
+            z - ((near as i128) << 16),
+            gz + kx * x,
+            gz - kx * x,
+            gz - ky * y,
+            gz + ky * y,
+        ]
+    }
+
     /// Outcode: bit `k` set when plane `k` is violated.
     #[inline]
     pub(crate) fn outcode(&self, c: [i32; 3], near: i32) -> u8 {
@@ -186,18 +238,62 @@ impl Projection {
         code
     }
 
-    /// Screen position in Q.8 pixels of a camera-space point inside all clip planes
+    /// Screen position in Q.12 pixels of a camera-space point inside all clip planes
     /// (`z >= near > 0` and within the guard band, so `|k x / z| <= 2^14` pixels).
     #[inline]
     pub(crate) fn project(&self, c: [i32; 3]) -> [i32; 2] {
         let (x, y, z) = (c[0] as i64, c[1] as i64, c[2] as i64);
-        // k x / z in Q.8 = (k x) / (z << 8): k x < 2^61, z << 8 < 2^38.
-        let den = z << 8;
+        // k x / z in Q.12 = (k x) / (z << 4) (k is Q16.16): k x < 2^61, z << 4 < 2^34.
+        let den = z << (16 - SUBPIXEL_BITS);
         let sx = div_round(self.kx * x, den);
         let sy = div_round(self.ky * y, den);
         let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
         let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
-        // |s| <= 2^22 and the centre below 2^20: the sums fit i32.
+        // |s| <= 2^26 and the centre below 2^24: the sums fit i32.
+        [(cx + sx) as i32, (cy - sy) as i32]
+    }
+}
+
+/// Fraction bits of a pixel's view ray `(x/z, y/z)`.
+pub(crate) const RAY_FRACTION: u32 = 28;
+
+impl Projection {
+    /// The view ray `(x/z, y/z)` through the centre of pixel `(i, j)`, in Q.28. Pixels lie within
+    /// the guard band (2^15 pixels from the centre) and `k >= 2^-4` pixels per unit, so each
+    /// component is below 2^19 (2^47 in Q.28); the numerators are below 2^60.
+    #[inline]
+    pub(crate) fn ray(&self, i: i64, j: i64) -> [i64; 2] {
+        let one = 1i64 << SUBPIXEL_BITS;
+        let dx = one * i + one / 2 - ((self.width as i64) << (SUBPIXEL_BITS - 1));
+        let dy = ((self.height as i64) << (SUBPIXEL_BITS - 1)) - (one * j + one / 2);
+        // (dx / 2^12) / (k / 2^16) in Q.28 = dx 2^32 / k; |dx| < 2^27.
+        let sh = RAY_FRACTION + 16 - SUBPIXEL_BITS;
+        [(dx << sh) / self.kx, (dy << sh) / self.ky]
+    }
+
+    /// The change of the ray's x component from one pixel to the next (Q.28, `2^44 / kx`).
+    #[inline]
+    pub(crate) fn ray_step(&self) -> i64 {
+        (1i64 << 44) / self.kx
+    }
+}
+
+impl Projection {
+    /// [`Projection::project`] of a Q.16 point inside every clip plane (`z >= near`), in `i128`.
+    pub(crate) fn project_q16(&self, c: [i64; 3]) -> [i32; 2] {
+        // Q16 position times Q16.16 k over (Q16 z << 4): Q.12 pixels.
+        let den = (c[2] as i128) << (16 - SUBPIXEL_BITS); // < 2^50
+        let r = |a: i128| {
+            if a >= 0 {
+                (a + den / 2) / den
+            } else {
+                -((-a + den / 2) / den)
+            }
+        };
+        let sx = r(self.kx as i128 * c[0] as i128) as i64; // within the guard band: < 2^26
+        let sy = r(self.ky as i128 * c[1] as i128) as i64;
+        let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
+        let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
         [(cx + sx) as i32, (cy - sy) as i32]
     }
 }
@@ -269,11 +365,12 @@ mod tests {
         };
         let p = Projection::new(&lens, 100, 50).unwrap();
         // Centre of the image.
-        assert_eq!(p.project([0, 0, 10]), [50 * 256, 25 * 256]);
+        const ONE: i32 = 1 << SUBPIXEL_BITS;
+        assert_eq!(p.project([0, 0, 10]), [50 * ONE, 25 * ONE]);
         // x/z = 1 reaches the right sensor edge: px = (1 + 1) * 100 / 2 = 100.
-        assert_eq!(p.project([10, 0, 10]), [100 * 256, 25 * 256]);
+        assert_eq!(p.project([10, 0, 10]), [100 * ONE, 25 * ONE]);
         // y/z = 1 reaches the top edge: py = 0.
-        assert_eq!(p.project([0, 10, 10]), [50 * 256, 0]);
+        assert_eq!(p.project([0, 10, 10]), [50 * ONE, 0]);
         assert!(Projection::new(&lens, 0, 5).is_err());
         assert!(Projection::new(&lens, 8193, 5).is_err());
         let bad = Lens {

@@ -2,16 +2,22 @@
 //! (Sutherland-Hodgman). A triangle becomes a convex polygon of at most 8 vertices.
 //!
 //! The intersection on an edge is always computed from its inside vertex toward its outside
-//! vertex, so two triangles sharing an edge get the same new vertex (no cracks).
+//! vertex, so two triangles sharing an edge get the same new vertex (no cracks). Polygon
+//! positions keep 16 fraction bits: a vertex cut at the guard band lies at a small depth far
+//! off screen, and rounding it to whole grid units would tilt the triangle's depth plane.
+//! Clipping is rare, so it runs in `i128`.
 
 use crate::camera::Projection;
 use heapless::Vec;
 
-/// A polygon vertex: camera coordinates (below 2^30) and `K` attributes (below 2^16 in
-/// magnitude), both interpolated linearly in camera space.
+/// Fraction bits of polygon positions.
+pub(crate) const CAM_FRACTION: u32 = 16;
+
+/// A polygon vertex: camera coordinates in Q.16 grid units (below 2^46) and `K` attributes
+/// (below 2^16 in magnitude), both interpolated linearly in camera space.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct ClipVertex<const K: usize> {
-    pub cam: [i32; 3],
+    pub cam: [i64; 3],
     pub attrs: [i32; K],
 }
 
@@ -36,8 +42,8 @@ pub(crate) fn clip_polygon<const K: usize>(
         for i in 0..n {
             let a = current[i];
             let b = current[(i + 1) % n];
-            let fa = projection.plane_values(a.cam, near)[plane];
-            let fb = projection.plane_values(b.cam, near)[plane];
+            let fa = projection.plane_values_q16(a.cam, near)[plane];
+            let fb = projection.plane_values_q16(b.cam, near)[plane];
             if fa >= 0 {
                 // At most one vertex pushed per input vertex plus one per crossing; a convex
                 // polygon crosses a plane twice at most, so 8 is never exceeded.
@@ -56,29 +62,38 @@ pub(crate) fn clip_polygon<const K: usize>(
     }
     // The near plane keeps z >= near; rounding may leave a new vertex one unit short.
     for v in current.iter_mut() {
-        v.cam[2] = v.cam[2].max(near);
+        v.cam[2] = v.cam[2].max((near as i64) << CAM_FRACTION);
     }
     current
 }
 
+/// Fraction bits of the clip parameter `t`.
+const T_FRACTION: u32 = 60;
+
 /// The point where the edge from `inside` (plane value `fi >= 0`) to `outside` (`fo < 0`)
-/// crosses the plane: `inside + t (outside - inside)`, `t = fi / (fi - fo)` in Q0.30.
+/// crosses the plane: `inside + t (outside - inside)`, `t = fi / (fi - fo)` in Q0.60. The 60
+/// bits matter: an edge from a point at the near plane to one 2^24 times deeper crosses the
+/// guard band at a small depth, whose relative precision `t` must carry.
 fn intersect<const K: usize>(
     inside: &ClipVertex<K>,
     outside: &ClipVertex<K>,
-    fi: i64,
-    fo: i64,
+    fi: i128,
+    fo: i128,
 ) -> ClipVertex<K> {
-    // |fi|, |fo| < 2^62: the Q0.30 quotient needs i128. fi - fo > 0.
-    let t = (((fi as i128) << 30) / (fi as i128 - fo as i128)) as i64; // [0, 2^30)
-    let lerp = |a: i32, b: i32| -> i32 {
-        // |b - a| < 2^31, t < 2^30: product below 2^61.
-        let d = b as i64 - a as i64;
-        (a as i64 + ((d * t + (1 << 29)) >> 30)) as i32
+    // fi - fo > 0 and below 2^79: scale both down until the difference is below 2^66, so that
+    // fi << 60 < 2^126.
+    let den = fi - fo;
+    let sh = (128 - den.leading_zeros()).saturating_sub(66);
+    let (fi, den) = (fi >> sh, (den >> sh).max(1));
+    let t = ((fi << T_FRACTION) / den).clamp(0, 1 << T_FRACTION); // [0, 2^60]
+                                                                  // |b - a| < 2^48, t <= 2^60: products below 2^108.
+    let lerp = |a: i64, b: i64| -> i64 {
+        let d = b as i128 - a as i128;
+        (a as i128 + ((d * t + (1 << (T_FRACTION - 1))) >> T_FRACTION)) as i64
     };
     let mut attrs = [0; K];
     for k in 0..K {
-        attrs[k] = lerp(inside.attrs[k], outside.attrs[k]);
+        attrs[k] = lerp(inside.attrs[k] as i64, outside.attrs[k] as i64) as i32;
     }
     ClipVertex {
         cam: [0, 1, 2].map(|k| lerp(inside.cam[k], outside.cam[k])),

@@ -1,15 +1,17 @@
 //! Stage 6: the fragment stage. Turns the interpolated accumulators of a pixel that passed the
 //! depth test into its colour.
 //!
-//! Plane layout (see `render`): `[d, w, attributes * w...]`, where `d` is the depth plane and
-//! `w` the triangle's perspective weight (below 2^15). Directions (normal, to-eye, to-light)
-//! are only normalized, so their `w` factor cancels; colours and Gouraud intensities are
-//! divided by `w`.
+//! Plane layout (see `render`): `[d, a * d / 2^s, ...]`, where `d` is the depth plane (the
+//! perspective weight) and `a` each attribute. The normal is only normalized, so its weight
+//! cancels; colours and Gouraud intensities are divided by `d / 2^s`.
 
+use crate::camera::RAY_FRACTION;
 use crate::fixmath::normalize_q15;
 use crate::light::{to_u8, LightModel};
 use crate::raster::PLANE_FRACTION;
+use crate::render::Scale;
 use crate::scene::MAX_LIGHTS;
+use crate::vertex::fit_i32;
 
 /// The value of plane `k` at this pixel. Each plane's true value is below 2^31 in magnitude at
 /// every drawn pixel (see `raster`), so the conversion is exact.
@@ -18,40 +20,69 @@ pub(crate) fn value(acc: &[i64], k: usize) -> i32 {
     (acc[k] >> PLANE_FRACTION) as i32
 }
 
-/// `2^32 / w` for the perspective division (`w >= 1` enforced; `w < 2^15`).
+/// The perspective division: `a = (a d / 2^s) / (d / 2^s)` for the attribute planes `ks`, from
+/// the accumulators (both with 24 fraction bits, so the weight keeps its fraction). The depth
+/// accumulator is normalized to [2^29, 2^30) and inverted to 17 bits; each attribute accumulator
+/// is shifted alike (below 2^46, since `|a| <= 2^16` and the weight is below 2^30 there), so the
+/// product stays below 2^63. Relative error below 2^-16. Negative results clamp to 0.
 #[inline]
-fn reciprocal(acc: &[i64]) -> u64 {
-    let w = value(acc, 1).max(1) as u64;
-    (1u64 << 32) / w
-}
-
-/// `a * w` divided by `w`, rounded (`|a w| < 2^31`, `r <= 2^32`: the product is below 2^63).
-#[inline]
-fn divide(aw: i32, r: u64) -> u32 {
-    ((aw.max(0) as u64 * r + (1 << 31)) >> 32) as u32
+fn divide<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M] {
+    let d = acc[0].max(1) as u64; // below 2^55
+    let e = crate::fixmath::bit_length(d).saturating_sub(30);
+    let r = (1u64 << 46) / (d >> e).max(1); // (2^16, 2^17] once normalized
+    ks.map(|k| {
+        let a = (acc[k].max(0) as u64) >> e;
+        // a d / 2^s divided by d: (a >> e) r / 2^(46 - s), s <= 16.
+        ((a * r) >> (46 - scale.weight_shift)) as u32
+    })
 }
 
 /// Gouraud: the interpolated intensity (Q16 per channel) to 8 bits.
 #[inline]
-pub(crate) fn gouraud(acc: &[i64; 5]) -> [u8; 3] {
-    let r = reciprocal(acc);
-    [2, 3, 4].map(|k| to_u8(divide(value(acc, k), r).min(1 << 16)))
+pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale) -> [u8; 3] {
+    divide(acc, [1, 2, 3], scale).map(|i| to_u8(i.min(1 << 16)))
 }
 
-/// Phong: the light formula at the pixel from the interpolated normal (planes 2..5), colour
-/// (5..8), direction to the eye (8..11) and directions to the lights (11.., three each).
+/// Phong: the light formula at the pixel from the interpolated normal in camera axes (planes
+/// 1..4) and colour (4..7), and the pixel's point rebuilt from its view ray `(X, Y)` (Q.28) and
+/// its depth: the point is `z (X, Y, 1)`, so the direction to the eye is `-(X, Y, 1)`, and the
+/// direction to a light, divided by `z > 0`, is `light / z - (X, Y, 1)`, with
+/// `1/z = d / 2^(30 + exp)` from the depth plane `d`. No division, and exact where a triangle is
+/// huge next to its distance from the eye or a light.
 #[inline]
-pub(crate) fn phong<const N: usize>(acc: &[i64; N], model: &LightModel) -> [u8; 3] {
-    let vec3 = |k: usize| [value(acc, k), value(acc, k + 1), value(acc, k + 2)];
-    let unit = |k: usize| normalize_q15(vec3(k)).unwrap_or([0; 3]);
-    let r = reciprocal(acc);
-    let color = [5, 6, 7].map(|k| divide(value(acc, k), r).min(u16::MAX as u32));
+pub(crate) fn phong(acc: &[i64; 7], ray: [i64; 2], scale: Scale, model: &LightModel) -> [u8; 3] {
+    let n = normalize_q15([value(acc, 1), value(acc, 2), value(acc, 3)]).unwrap_or([0; 3]);
+    let color = divide(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
+    let exp = scale.depth_exp;
+    const ONE: i64 = 1 << RAY_FRACTION;
+    // |X|, |Y| < 2^48 (guard band): fit to 31 bits, keeping the direction.
+    let v = normalize_q15(fit_i32([-ray[0], -ray[1], -ONE])).unwrap_or([0; 3]);
+    // d = 2^30 2^exp / z, at most 2^30 (plus rounding) and positive at a drawn pixel.
+    let d = (acc[0] >> PLANE_FRACTION).max(1);
     let mut l = [[0; 3]; MAX_LIGHTS];
-    let lights = (N - 11) / 3;
-    for (i, dst) in l.iter_mut().enumerate().take(lights) {
-        *dst = unit(11 + 3 * i);
+    for (dst, light) in l.iter_mut().zip(model.lights.iter()) {
+        // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61.
+        let sh = light.cam_exp - 2 - exp as i32;
+        let ld = light.cam.map(|c| c as i64 * d);
+        let to_light = if sh >= 0 {
+            // The light term dominates: scale the ray down instead (|.| < 2^61).
+            let s = sh.min(63) as u32;
+            [
+                ld[0] - (ray[0] >> s),
+                ld[1] - (ray[1] >> s),
+                ld[2] - (ONE >> s),
+            ]
+        } else {
+            let s = (-sh).min(63) as u32;
+            [
+                (ld[0] >> s) - ray[0],
+                (ld[1] >> s) - ray[1],
+                (ld[2] >> s) - ONE,
+            ]
+        };
+        *dst = normalize_q15(fit_i32(to_light)).unwrap_or([0; 3]);
     }
     model
-        .intensity(unit(2), unit(8), &l[..lights], color)
+        .intensity(n, v, &l[..model.lights.len()], color)
         .map(to_u8)
 }

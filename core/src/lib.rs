@@ -46,7 +46,7 @@
 //!   the scene fills it (the image does not depend on the scene's uniform scale). Lights are
 //!   `i64` within ±2^60. The near plane is [`Camera::near`] grid units (default 2^12).
 //! - Geometry beyond a guard band of 2^14 pixels from the image centre is clipped, so screen
-//!   coordinates stay below 2^15 pixels; they carry 8 sub-pixel bits.
+//!   coordinates stay below 2^15 pixels; they carry 12 sub-pixel bits.
 //! - Depth is `2^30 z0 / z` in a `u32` buffer (larger is nearer; 0 is empty).
 //! - Perspective weights keep 15 bits within each triangle: where one corner is over 2^15 times
 //!   deeper than another, attributes near the far corner lose precision.

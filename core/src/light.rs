@@ -6,6 +6,7 @@
 //! nonnegative, so sums and products saturate on purpose: a saturated term means `I >= 1`, and
 //! the final clamp to 1 makes the saturated result exact.
 
+use crate::camera::Camera;
 use crate::fixmath::powi_q30;
 use crate::scene::{Components, Light, Material, MAX_LIGHTS};
 use heapless::Vec;
@@ -20,6 +21,11 @@ pub(crate) struct FrameLight {
     pub position: [i64; 3],
     /// `Il` per channel, Q16.16.
     pub intensity: [u64; 3],
+    /// Position in camera axes relative to the eye: `cam * 2^cam_exp` grid units, the largest
+    /// component of `cam` in [2^29, 2^30) (or all zero: a light at the eye).
+    pub cam: [i32; 3],
+    /// Exponent of `cam`.
+    pub cam_exp: i32,
 }
 
 /// The material and lights with the unselected components zeroed.
@@ -34,7 +40,12 @@ pub(crate) struct LightModel {
 }
 
 impl LightModel {
-    pub fn new(material: &Material, lights: &[Light], components: Components) -> LightModel {
+    pub fn new(
+        material: &Material,
+        lights: &[Light],
+        components: Components,
+        camera: &Camera,
+    ) -> LightModel {
         let ka = material.ka.to_bits() as u64;
         let ambient = if components.contains(Components::AMBIENT) {
             // Q16.16 x Q16.16 = Q32.32 (< 2^64); to Q16 and clamp to 1.
@@ -57,9 +68,12 @@ impl LightModel {
         let mut v = Vec::new();
         for l in lights.iter().take(MAX_LIGHTS) {
             // Capacity is MAX_LIGHTS and at most that many are taken: push cannot fail.
+            let (cam, cam_exp) = camera.to_camera_wide(l.position);
             let _ = v.push(FrameLight {
                 position: l.position,
                 intensity: l.intensity.map(|c| c.to_bits() as u64),
+                cam,
+                cam_exp,
             });
         }
         LightModel {
@@ -141,6 +155,10 @@ mod tests {
         }
     }
 
+    fn cam() -> Camera {
+        Camera::look_at([0, 0, 100], [0, 0, 0], [0, 1, 0], 1).unwrap()
+    }
+
     const S: i32 = 1 << 15;
     const HALF: [u32; 3] = [2048; 3]; // colour 0.5
 
@@ -148,7 +166,7 @@ mod tests {
     fn hand_computed_pixel() {
         // N = z, L at 60 degrees from N in the x-z plane, V = N: N.L = 0.5, R.V = 0.5.
         let m = material(0.1, 0.8, 1.0, 1, 0.2);
-        let model = LightModel::new(&m, &[light(1.0)], Components::ALL);
+        let model = LightModel::new(&m, &[light(1.0)], Components::ALL, &cam());
         let n = [0, 0, S];
         let l = [(S as f64 * 0.75f64.sqrt()).round() as i32, 0, S / 2];
         let i = model.intensity(n, n, &[l], HALF);
@@ -159,21 +177,33 @@ mod tests {
             assert_eq!(to_u8(c), 120);
         }
         // Each component alone.
-        let amb =
-            LightModel::new(&m, &[light(1.0)], Components::AMBIENT).intensity(n, n, &[l], HALF);
+        let amb = LightModel::new(&m, &[light(1.0)], Components::AMBIENT, &cam()).intensity(
+            n,
+            n,
+            &[l],
+            HALF,
+        );
         assert_eq!(to_u8(amb[0]), 5); // 0.02 * 255 = 5.1
-        let dif =
-            LightModel::new(&m, &[light(1.0)], Components::DIFFUSE).intensity(n, n, &[l], HALF);
+        let dif = LightModel::new(&m, &[light(1.0)], Components::DIFFUSE, &cam()).intensity(
+            n,
+            n,
+            &[l],
+            HALF,
+        );
         assert_eq!(to_u8(dif[0]), 51); // 0.2 * 255
-        let spe =
-            LightModel::new(&m, &[light(1.0)], Components::SPECULAR).intensity(n, n, &[l], HALF);
+        let spe = LightModel::new(&m, &[light(1.0)], Components::SPECULAR, &cam()).intensity(
+            n,
+            n,
+            &[l],
+            HALF,
+        );
         assert_eq!(to_u8(spe[0]), 64); // 0.25 * 255 = 63.75
     }
 
     #[test]
     fn back_lit_and_zero_vectors_get_ambient_only() {
         let m = material(0.5, 1.0, 1.0, 1, 1.0);
-        let model = LightModel::new(&m, &[light(1.0)], Components::ALL);
+        let model = LightModel::new(&m, &[light(1.0)], Components::ALL, &cam());
         let amb = 1 << 15;
         assert_eq!(
             model.intensity([0, 0, S], [0, 0, S], &[[0, 0, -S]], HALF),
@@ -192,13 +222,13 @@ mod tests {
     #[test]
     fn large_values_saturate_never_wrap() {
         let m = material(60000.0, 60000.0, 60000.0, 0, 60000.0);
-        let model = LightModel::new(&m, &[light(65535.0); 4], Components::ALL);
+        let model = LightModel::new(&m, &[light(65535.0); 4], Components::ALL, &cam());
         let n = [0, 0, S];
         let i = model.intensity(n, n, &[n; 4], [u16::MAX as u32; 3]);
         assert_eq!(i, [1 << 16; 3]);
         // Colour above 1 with weak light: 4.0 * 0.8 * 0.1 = 0.32, no clamp.
         let m = material(0.0, 0.8, 0.0, 1, 0.0);
-        let model = LightModel::new(&m, &[light(0.1)], Components::ALL);
+        let model = LightModel::new(&m, &[light(0.1)], Components::ALL, &cam());
         let i = model.intensity(n, n, &[n], [4 << 12; 3]);
         assert!((i[0] as f64 / 65536.0 - 0.32).abs() < 1e-3, "{i:?}");
     }
@@ -206,7 +236,7 @@ mod tests {
     #[test]
     fn exponent_zero_gives_full_specular_where_lit() {
         let m = material(0.0, 0.0, 1.0, 0, 0.0);
-        let model = LightModel::new(&m, &[light(1.0)], Components::ALL);
+        let model = LightModel::new(&m, &[light(1.0)], Components::ALL, &cam());
         // R.V < 0 here (V opposite to R), yet x^0 = 1.
         let n = [0, 0, S];
         let l = [S, 0, 1];

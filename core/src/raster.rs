@@ -1,6 +1,6 @@
 //! Stage 5: scanline triangle filling with exact edges and interpolation planes.
 //!
-//! Screen positions are Q.8 pixels below 2^23 in magnitude (the guard band). A row `j` is
+//! Screen positions are Q.12 pixels below 2^27 in magnitude (the guard band). A row `j` is
 //! sampled at `y = j + 0.5`; on it, an edge's crossing `x` is an exact rational, and the first
 //! pixel at or right of it is `ceil(x - 0.5)`, stepped from row to row with an integer
 //! quotient and remainder (no drift). Rows are drawn for `y_top <= j + 0.5 < y_bottom` and
@@ -19,10 +19,11 @@ use crate::fixmath::{bit_length, ceil_div};
 /// Fraction bits of the plane accumulators.
 pub(crate) const PLANE_FRACTION: u32 = 24;
 
-const ONE: i64 = 1 << SUBPIXEL_BITS; // one pixel in Q.8
+/// One pixel in screen units (Q.12).
+pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 const HALF: i64 = ONE / 2;
 
-/// A vertex to fill: screen position in Q.8 and `N` plane values (each `|v| < 2^31`).
+/// A vertex to fill: screen position in Q.12 and `N` plane values (each `|v| < 2^31`).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct RasterVertex<const N: usize> {
     pub x: i32,
@@ -53,7 +54,7 @@ impl<const N: usize> Planes<N> {
     }
 }
 
-/// Signed doubled area in Q.16 (`< 2^49` in magnitude): negative for triangles that appear
+/// Signed doubled area in Q.24 (`< 2^57` in magnitude): negative for triangles that appear
 /// counter-clockwise on screen (y down), that is, facing the eye.
 #[inline]
 pub(crate) fn signed_area<const N: usize>(v: &[RasterVertex<N>; 3]) -> i64 {
@@ -71,7 +72,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let (dx1, dy1) = (v[1].x as i64 - x0, v[1].y as i64 - y0);
     let (dx2, dy2) = (v[2].x as i64 - x0, v[2].y as i64 - y0);
     // 1/|det| as a mantissa: |det| >> s in [2^30, 2^31) when s > 0, and r = 2^62 / that
-    // (>= 2^31): 31 significant bits. |det| < 2^49, so s <= 18.
+    // (>= 2^31): 31 significant bits. |det| < 2^57, so s <= 26.
     let sign = det.signum();
     let d = det.unsigned_abs();
     let s = bit_length(d).saturating_sub(31);
@@ -85,16 +86,17 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         let v0 = v[0].values[k] as i64;
         let dv1 = v[1].values[k] as i64 - v0; // < 2^32
         let dv2 = v[2].values[k] as i64 - v0;
-        // dv/dx = a / det and dv/dy = b / det per Q.8 unit; |a|, |b| < 2^57.
+        // dv/dx = a / det and dv/dy = b / det per Q.12 unit; differences of coordinates are
+        // below 2^28, so |a|, |b| < 2^61.
         let a = sign * (dv1 * dy2 - dv2 * dy1);
         let b = sign * (dv2 * dx1 - dv1 * dx2);
-        let (ar, br) = (a as i128 * r, b as i128 * r); // < 2^119
-                                                       // Per pixel (2^8 Q.8 units) with F fraction bits: (a r) 2^(8+F) / 2^(62+s).
+        let (ar, br) = (a as i128 * r, b as i128 * r); // < 2^123
+                                                       // Per pixel (2^12 units) with F fraction bits: (a r) 2^(12 + F) / 2^(62 + s).
         let sh_step = 62 + s - SUBPIXEL_BITS - PLANE_FRACTION;
         p.step_x[k] = (ar >> sh_step) as i64;
         p.step_y[k] = (br >> sh_step) as i64;
-        // At pixel (0, 0)'s centre: v0 2^F + (a (128 - x0) + b (128 - y0)) 2^F / det, exact
-        // modulo 2^(128 - sh) >= 2^72 with wrapping i128 products.
+        // At pixel (0, 0)'s centre: v0 2^F + (a (h - x0) + b (h - y0)) 2^F / det (h: half a
+        // pixel), exact modulo 2^(128 - sh) >= 2^64 (sh <= 64) with wrapping i128 products.
         let sh_base = 62 + s - PLANE_FRACTION;
         let t = ar
             .wrapping_mul((HALF - x0) as i128)
@@ -118,11 +120,11 @@ struct Edge {
 impl Edge {
     /// The edge from `(xa, ya)` to `(xb, yb)`, `ya < yb`, at row `j`.
     fn new(xa: i64, ya: i64, xb: i64, yb: i64, j: i64) -> Edge {
-        let dy = yb - ya; // (0, 2^24)
-        let dx = xb - xa; // |dx| < 2^24
-        let den = ONE * dy; // < 2^32
-                            // x(yc) - 1/2 = ((xa - 128) dy + (yc - ya) dx) / dy with yc = 256 j + 128; all terms
-                            // below 2^49.
+        let dy = yb - ya; // (0, 2^28)
+        let dx = xb - xa; // |dx| < 2^28
+        let den = ONE * dy; // < 2^40
+                            // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half a
+                            // pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below 2^56.
         let num = (xa - HALF) * dy + (ONE * j + HALF - ya) * dx;
         let first = ceil_div(num, den);
         let step = ONE * dx;
@@ -200,11 +202,11 @@ pub(crate) fn fill_triangle<const N: usize>(
     }
 }
 
-/// Largest screen coordinate magnitude [`triangle_spans`] accepts, in Q.8 pixels (2^23).
-pub const MAX_SCREEN_Q8: i32 = 1 << 23;
+/// Largest screen coordinate magnitude [`triangle_spans`] accepts, in Q.12 pixels (2^27).
+pub const MAX_SCREEN: i32 = 1 << 27;
 
-/// The covered pixel runs of one screen-space triangle (corners in Q.8 pixels, within
-/// ±[`MAX_SCREEN_Q8`]): calls `span(row, first, end)` for each row of `rows` with a non-empty
+/// The covered pixel runs of one screen-space triangle (corners in Q.12 pixels, within
+/// ±[`MAX_SCREEN`]): calls `span(row, first, end)` for each row of `rows` with a non-empty
 /// run inside `0..width`, by the same fill rule as the renderer. Returns `false`, drawing
 /// nothing, for corners out of range.
 ///
@@ -212,7 +214,7 @@ pub const MAX_SCREEN_Q8: i32 = 1 << 23;
 /// let mut covered = 0;
 /// // The upper-left half of a 4 x 4 pixel square: 3 + 2 + 1 centres (those on the diagonal
 /// // belong to the other half).
-/// let q = |x: i32, y: i32| [x * 256, y * 256];
+/// let q = |x: i32, y: i32| [x << 12, y << 12];
 /// fixshade_core::raster::triangle_spans([q(0, 0), q(4, 0), q(0, 4)], 0..4, 4, |_, a, b| covered += b - a);
 /// assert_eq!(covered, 6);
 /// ```
@@ -225,7 +227,7 @@ pub fn triangle_spans(
     if corners
         .iter()
         .flatten()
-        .any(|c| c.unsigned_abs() > MAX_SCREEN_Q8 as u32)
+        .any(|c| c.unsigned_abs() > MAX_SCREEN as u32)
     {
         return false;
     }
@@ -247,8 +249,8 @@ mod tests {
 
     fn vert(x: f64, y: f64) -> RasterVertex<1> {
         RasterVertex {
-            x: (x * 256.0).round() as i32,
-            y: (y * 256.0).round() as i32,
+            x: (x * ONE as f64).round() as i32,
+            y: (y * ONE as f64).round() as i32,
             values: [0],
         }
     }
@@ -314,20 +316,21 @@ mod tests {
 
     #[test]
     fn planes_interpolate_exactly_at_vertices() {
+        let (o, h) = (ONE as i32, ONE as i32 / 2);
         let t = [
             RasterVertex {
-                x: 128,
-                y: 128,
+                x: h,
+                y: h,
                 values: [1000, -5],
             },
             RasterVertex {
-                x: 10 * 256 + 128,
-                y: 128,
+                x: 10 * o + h,
+                y: h,
                 values: [2000, 5],
             },
             RasterVertex {
-                x: 128,
-                y: 20 * 256 + 128,
+                x: h,
+                y: 20 * o + h,
                 values: [3000, 1 << 30],
             },
         ];

@@ -2,7 +2,7 @@
 //! into a caller's colour and depth buffers, for a whole frame or a band of rows.
 
 use crate::camera::{Camera, Projection};
-use crate::clip::{clip_polygon, ClipVertex, Polygon};
+use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION};
 use crate::fixmath::bit_length;
 use crate::fragment;
 use crate::light::LightModel;
@@ -16,12 +16,12 @@ use crate::{BufferKind, Error};
 use core::ops::Range;
 use embedded_graphics_core::pixelcolor::{PixelColor, Rgb888};
 
-/// Depth value of the nearest point of a frame: the depth plane is `d = DEPTH_ONE * z0 / z`,
-/// with `z0` the smallest camera depth any drawn point can have (the nearest vertex, or the near
-/// plane). `d` is in [1, 2^30]; larger is nearer; an empty pixel holds 0.
+/// Scale of a triangle's depth plane: `d = DEPTH_ONE * 2^p / z`, with `2^p` the largest power of
+/// two not above the triangle's nearest corner depth, so `d` is at most 2^30 and at least 2^29
+/// at that corner.
 pub const DEPTH_ONE: i64 = 1 << 30;
 
-/// Bits of the per-triangle perspective weight `w = d >> s` (`w < 2^15`).
+/// Bits of the per-triangle perspective weight `d / 2^s` (below 2^15).
 const WEIGHT_BITS: u32 = 15;
 
 /// A scene in core types.
@@ -50,8 +50,6 @@ pub struct Frame<'a, I: VertexIndex> {
     projection: Projection,
     model: LightModel,
     vertices: &'a [ProjectedVertex],
-    /// Smallest camera depth of any drawn point (grid units, >= near).
-    z_floor: i64,
 }
 
 impl<'a, I: VertexIndex> Frame<'a, I> {
@@ -86,22 +84,21 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 actual: scratch.len(),
             });
         }
-        let model = LightModel::new(&scene.material, scene.lights, options.components);
         let camera = &scene.camera;
-        let mut z_min = i64::MAX;
+        let model = LightModel::new(&scene.material, scene.lights, options.components, camera);
         for (k, out) in scratch.iter_mut().enumerate() {
             let p = mesh.positions()[k];
             *out = project_vertex(camera, &projection, p);
-            if options.shading == Shading::Gouraud {
-                out.lit = light_vertex(
+            out.shade = match options.shading {
+                Shading::Gouraud => light_vertex(
                     &model,
                     camera.eye(),
                     p,
                     &mesh.normals()[k],
                     &mesh.colors()[k],
-                );
-            }
-            z_min = z_min.min(out.cam[2] as i64);
+                ),
+                Shading::Phong => camera.rotate_q14(mesh.normals()[k].map(|c| c.to_bits() as i32)),
+            };
         }
         Ok(Frame {
             scene,
@@ -109,7 +106,6 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             projection,
             model,
             vertices: scratch,
-            z_floor: z_min.max(camera.near() as i64),
         })
     }
 
@@ -171,18 +167,21 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             rows: rows.start as i64..rows.end as i64,
         };
         let band = target.rows.clone();
-        match (self.options.shading, self.model.lights.len()) {
-            (Shading::Gouraud, _) => {
-                let shade = fragment::gouraud;
-                self.draw::<3, 5>(band, GouraudAttrs, |p, j, i0, i1| {
-                    target.span(p, j, i0, i1, &shade)
+        let ray_step = self.projection.ray_step();
+        match self.options.shading {
+            Shading::Gouraud => self.draw::<3, 4>(band, GouraudAttrs, |pl, j, i0, i1, sc| {
+                target.span(pl, j, i0, i1, sc, &Gouraud)
+            }),
+            Shading::Phong => {
+                let phong = Phong {
+                    model: &self.model,
+                    projection: &self.projection,
+                    ray_step,
+                };
+                self.draw::<6, 7>(band, PhongAttrs, |pl, j, i0, i1, sc| {
+                    target.span(pl, j, i0, i1, sc, &phong)
                 })
             }
-            (Shading::Phong, 0) => self.draw_phong::<9, 11, C>(&mut target),
-            (Shading::Phong, 1) => self.draw_phong::<12, 14, C>(&mut target),
-            (Shading::Phong, 2) => self.draw_phong::<15, 17, C>(&mut target),
-            (Shading::Phong, 3) => self.draw_phong::<18, 20, C>(&mut target),
-            (Shading::Phong, _) => self.draw_phong::<21, 23, C>(&mut target),
         }
         Ok(())
     }
@@ -209,7 +208,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
         hits.fill(0);
         let first = rows.start as i64;
-        self.draw::<3, 5>(first..rows.end as i64, GouraudAttrs, |_, j, i0, i1| {
+        self.draw::<3, 4>(first..rows.end as i64, GouraudAttrs, |_, j, i0, i1, _| {
             let row = (j - first) as usize * w;
             for h in &mut hits[row + i0 as usize..row + i1 as usize] {
                 *h = h.saturating_add(1);
@@ -218,28 +217,17 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         Ok(())
     }
 
-    fn draw_phong<const K: usize, const N: usize, C: PixelColor + From<Rgb888>>(
-        &self,
-        target: &mut Target<'_, C>,
-    ) {
-        let model = &self.model;
-        let shade = |acc: &[i64; N]| fragment::phong(acc, model);
-        let band = target.rows.clone();
-        self.draw::<K, N>(band, PhongAttrs, |p, j, i0, i1| {
-            target.span(p, j, i0, i1, &shade)
-        });
-    }
-
     /// Clips and fills every triangle of the mesh that reaches rows `band`. `attrs` gives each
-    /// corner's `K` attributes; `span(planes, j, i0, i1)` receives each covered run of pixels
-    /// with the triangle's `N = K + 2` interpolation planes.
+    /// corner's `K` attributes; `span(planes, j, i0, i1, scale)` receives each covered run of
+    /// pixels with the triangle's `N = K + 1` interpolation planes (depth, then each attribute
+    /// times the perspective weight) and their scale.
     fn draw<const K: usize, const N: usize>(
         &self,
         band: Range<i64>,
         attrs: impl Attributes<K>,
-        mut span: impl FnMut(&Planes<N>, i64, i64, i64),
+        mut span: impl FnMut(&Planes<N>, i64, i64, i64, Scale),
     ) {
-        const { assert!(N == K + 2) };
+        const { assert!(N == K + 1) };
         let width = self.width() as i64;
         let mesh = &self.scene.mesh;
         let near = self.scene.camera.near();
@@ -255,7 +243,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 let (y_min, y_max) = pv.iter().fold((i32::MAX, i32::MIN), |(a, b), v| {
                     (a.min(v.screen[1]), b.max(v.screen[1]))
                 });
-                if (y_max as i64) < band.start * 256 || (y_min as i64) >= band.end * 256 {
+                let one = crate::raster::ONE;
+                if (y_max as i64) < band.start * one || (y_min as i64) >= band.end * one {
                     continue;
                 }
             }
@@ -263,7 +252,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             let mut poly: Polygon<K> = Polygon::new();
             for k in 0..3 {
                 let _ = poly.push(ClipVertex {
-                    cam: pv[k].cam,
+                    cam: pv[k].cam.map(|c| (c as i64) << CAM_FRACTION),
                     attrs: corner[k],
                 });
             }
@@ -284,7 +273,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 let s = if clipped == 0 {
                     screen[k]
                 } else {
-                    self.projection.project(v.cam)
+                    self.projection.project_q16(v.cam)
                 };
                 let _ = rv.push(RasterVertex {
                     x: s[0],
@@ -292,21 +281,37 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     values: [0; N],
                 });
             }
-            // Depth and weight: d = DEPTH_ONE z0 / z (z >= z0 up to rounding, z0 >= near >= 1:
-            // d <= 2^30 + small); w = d >> s below 2^15; attributes (below 2^16) times w stay
-            // below 2^31.
+            // Depth: d = DEPTH_ONE 2^p / z with 2^p <= the nearest corner's z (all z >= near >= 1
+            // after clipping), so d <= 2^30 at every corner and the drawn pixels' 1/z is
+            // d / (2^30 2^p): the depth key (see `depth_key`) needs only p.
+            // Unclipped corners have whole z (an exact i64 division); clipped ones keep their
+            // fraction (i128: 2^(30 + p + 16) < 2^77).
+            let z_near = poly
+                .iter()
+                .map(|v| v.cam[2] >> CAM_FRACTION)
+                .min()
+                .unwrap_or(1)
+                .max(1);
+            let p = 63 - (z_near as u64).leading_zeros(); // 2^p <= z_near < 2^(p+1), p <= 30
             let mut d_max = 0i64;
             for (r, v) in rv.iter_mut().zip(poly.iter()) {
-                let d = (DEPTH_ONE * self.z_floor) / (v.cam[2] as i64).max(1);
-                r.values[0] = d.min(i32::MAX as i64) as i32;
-                d_max = d_max.max(d);
+                let d = if clipped == 0 {
+                    (DEPTH_ONE << p) / (v.cam[2] >> CAM_FRACTION).max(1) // < 2^61
+                } else {
+                    (((DEPTH_ONE as i128) << (p + CAM_FRACTION)) / (v.cam[2] as i128).max(1)) as i64
+                };
+                r.values[0] = d.min(DEPTH_ONE) as i32;
+                d_max = d_max.max(d.min(DEPTH_ONE));
             }
+            // Attributes times the perspective weight d / 2^s, rounded: the weight keeps its
+            // fraction. With s = bitlen(d_max) - 15, d / 2^s < 2^15 and |a| <= 2^16, so every
+            // value is below 2^31; the pixel divides by the depth plane (see `fragment`).
             let s = bit_length(d_max as u64).saturating_sub(WEIGHT_BITS);
             for (r, v) in rv.iter_mut().zip(poly.iter()) {
-                let w = r.values[0] >> s;
-                r.values[1] = w;
+                let d = r.values[0] as i64;
                 for k in 0..K {
-                    r.values[2 + k] = v.attrs[k] * w;
+                    let aw = v.attrs[k] as i64 * d; // < 2^46
+                    r.values[1 + k] = ((aw + ((1i64 << s) >> 1)) >> s) as i32;
                 }
             }
             // Culling by the polygon's orientation on screen (its area is the fan's sum).
@@ -319,8 +324,14 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             }
             for i in 1..rv.len() - 1 {
                 let t = fan(i);
-                if let Some(p) = planes(&t) {
-                    fill_triangle(&t, band.clone(), width, |j, i0, i1| span(&p, j, i0, i1));
+                if let Some(planes_t) = planes(&t) {
+                    let scale = Scale {
+                        depth_exp: p,
+                        weight_shift: s,
+                    };
+                    fill_triangle(&t, band.clone(), width, |j, i0, i1| {
+                        span(&planes_t, j, i0, i1, scale)
+                    });
                 }
             }
         }
@@ -338,30 +349,100 @@ struct Target<'b, C> {
 impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
     /// Depth-tests the pixels `i0..i1` of row `j` and shades those that pass.
     #[inline]
-    fn span<const N: usize>(
+    fn span<const N: usize, F: Fragment<N>>(
         &mut self,
-        p: &Planes<N>,
+        planes: &Planes<N>,
         j: i64,
         i0: i64,
         i1: i64,
-        shade: &impl Fn(&[i64; N]) -> [u8; 3],
+        scale: Scale,
+        fragment: &F,
     ) {
-        let mut acc = p.at(i0, j);
+        let mut acc = planes.at(i0, j);
+        let mut ray = fragment.start(i0, j);
         // rows and columns were clipped to the band: the index is in bounds.
         let row = (j - self.rows.start) as usize * self.width;
         for i in i0 as usize..i1 as usize {
-            let d = fragment::value(&acc, 0).max(1) as u32;
+            let d = depth_key(acc[0], scale.depth_exp);
             let slot = row + i;
             if d > self.depth[slot] {
                 self.depth[slot] = d;
-                let [r, g, b] = shade(&acc);
+                let [r, g, b] = fragment.shade(&acc, &ray, scale);
                 self.colors[slot] = C::from(Rgb888::new(r, g, b));
             }
             for k in 0..N {
-                acc[k] = acc[k].wrapping_add(p.step_x[k]);
+                acc[k] = acc[k].wrapping_add(planes.step_x[k]);
             }
+            fragment.step(&mut ray);
         }
     }
+}
+
+/// The fragment stage of one shading: what it tracks along a span besides the planes, and how
+/// a pixel that passed the depth test gets its colour.
+trait Fragment<const N: usize> {
+    /// State stepped along a span (the view ray for Phong).
+    type Ray;
+    fn start(&self, i: i64, j: i64) -> Self::Ray;
+    fn step(&self, ray: &mut Self::Ray);
+    fn shade(&self, acc: &[i64; N], ray: &Self::Ray, scale: Scale) -> [u8; 3];
+}
+
+/// How a triangle's planes are scaled: the depth plane is `2^30 2^depth_exp / z`, and each
+/// attribute plane is the attribute times `d / 2^weight_shift`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Scale {
+    pub depth_exp: u32,
+    pub weight_shift: u32,
+}
+
+struct Gouraud;
+impl Fragment<4> for Gouraud {
+    type Ray = ();
+    #[inline]
+    fn start(&self, _: i64, _: i64) {}
+    #[inline]
+    fn step(&self, _: &mut ()) {}
+    #[inline]
+    fn shade(&self, acc: &[i64; 4], _: &(), scale: Scale) -> [u8; 3] {
+        fragment::gouraud(acc, scale)
+    }
+}
+
+struct Phong<'m> {
+    model: &'m LightModel,
+    projection: &'m Projection,
+    ray_step: i64,
+}
+impl Fragment<7> for Phong<'_> {
+    /// The view ray `(x/z, y/z)` in Q.28.
+    type Ray = [i64; 2];
+    #[inline]
+    fn start(&self, i: i64, j: i64) -> [i64; 2] {
+        self.projection.ray(i, j)
+    }
+    #[inline]
+    fn step(&self, ray: &mut [i64; 2]) {
+        ray[0] += self.ray_step; // |ray| stays below 2^48 within the guard band
+    }
+    #[inline]
+    fn shade(&self, acc: &[i64; 7], ray: &[i64; 2], scale: Scale) -> [u8; 3] {
+        fragment::phong(acc, *ray, scale, self.model)
+    }
+}
+
+/// The depth-buffer key of a pixel: monotonic in `1/z` over the whole depth range with 25
+/// significant bits (relative precision 2^-25, like a float), from the depth accumulator
+/// `x = d 2^24` (`0 < d <= 2^30` up to rounding, so `x < 2^55`) and the triangle's exponent `p`
+/// (`1/z = x / 2^(54 + p)`). Layout: 7-bit exponent `bitlen(x) - p + 31` (in 1..=86) above the
+/// 25 bits that follow the leading one. Never 0, the empty pixel's key.
+#[inline]
+pub(crate) fn depth_key(acc: i64, p: u32) -> u32 {
+    let x = acc.max(1) as u64;
+    let lz = x.leading_zeros(); // >= 9
+    let mantissa = ((x << lz) >> 38) as u32 & ((1 << 25) - 1);
+    let exponent = (63 - lz) + 31 - p; // (0..=54) + 31 - (0..=30): 1..=85
+    (exponent << 25) | mantissa
 }
 
 /// Per-corner attributes of a triangle, before clipping (each below 2^16 in magnitude).
@@ -374,48 +455,23 @@ struct GouraudAttrs;
 impl Attributes<3> for GouraudAttrs {
     #[inline]
     fn corners<I: VertexIndex>(&self, frame: &Frame<'_, I>, idx: [usize; 3]) -> [[i32; 3]; 3] {
-        idx.map(|i| frame.vertices[i].lit.map(|c| c as i32))
+        idx.map(|i| frame.vertices[i].shade)
     }
 }
 
-/// Phong: normal (Q1.14), colour (U4F12 bits), then the directions to the eye and to each light
-/// (`K = 9 + 3 * lights`), each shifted by one amount per triangle to below 2^16: they are
-/// affine in the position, so interpolating them is interpolating the position.
+/// Phong: the normal in camera axes (Q1.14) and the colour (U4F12 bits, below 2^16). Positions
+/// are not interpolated: each pixel's point is rebuilt from its view ray and depth (see
+/// `fragment::phong`), which stays exact where a triangle is huge next to its distance from
+/// the eye or a light.
 struct PhongAttrs;
-impl<const K: usize> Attributes<K> for PhongAttrs {
+impl Attributes<6> for PhongAttrs {
     #[inline]
-    fn corners<I: VertexIndex>(&self, frame: &Frame<'_, I>, idx: [usize; 3]) -> [[i32; K]; 3] {
-        let mesh = &frame.scene.mesh;
-        let mut out = [[0i32; K]; 3];
-        for (o, &i) in out.iter_mut().zip(idx.iter()) {
-            let n = &mesh.normals()[i];
-            let c = &mesh.colors()[i];
-            for k in 0..3 {
-                o[k] = n[k].to_bits() as i32;
-                o[3 + k] = c[k].to_bits() as i32;
-            }
-        }
-        let eye = frame.scene.camera.eye().map(|c| c as i64);
-        let p = idx.map(|i| mesh.positions()[i]);
-        let mut slot = 6;
-        let targets = core::iter::once(eye).chain(frame.model.lights.iter().map(|l| l.position));
-        for target in targets {
-            // to-target vectors at the three corners (|.| < 2^61), one shift for all three.
-            let d = p.map(|p| [0, 1, 2].map(|k| target[k] - p[k] as i64));
-            let m = d
-                .iter()
-                .flatten()
-                .map(|c| c.unsigned_abs())
-                .max()
-                .unwrap_or(0);
-            let sh = bit_length(m).saturating_sub(16);
-            for (o, v) in out.iter_mut().zip(d.iter()) {
-                for k in 0..3 {
-                    o[slot + k] = (v[k] >> sh) as i32; // below 2^16
-                }
-            }
-            slot += 3;
-        }
-        out
+    fn corners<I: VertexIndex>(&self, frame: &Frame<'_, I>, idx: [usize; 3]) -> [[i32; 6]; 3] {
+        let colors = frame.scene.mesh.colors();
+        idx.map(|i| {
+            let n = frame.vertices[i].shade;
+            let c = colors[i].map(|c| c.to_bits() as i32);
+            [n[0], n[1], n[2], c[0], c[1], c[2]]
+        })
     }
 }

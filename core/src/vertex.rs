@@ -1,6 +1,6 @@
 //! Stage 3: the vertex stage. Each vertex is transformed once per frame: camera coordinates,
-//! clip outcode, screen position (when inside every clip plane) and, for Gouraud, its lit
-//! colour.
+//! clip outcode, screen position (when inside every clip plane) and its shading attribute:
+//! the lit colour for Gouraud, the normal in camera axes for Phong.
 
 use crate::camera::{Camera, Projection};
 use crate::fixmath::normalize_q15;
@@ -17,8 +17,9 @@ pub struct ProjectedVertex {
     pub(crate) screen: [i32; 2],
     /// Bit `k` set when clip plane `k` is violated (near, left, right, top, bottom).
     pub(crate) outcode: u8,
-    /// Gouraud: the lit colour, Q16 in [0, 65536] per channel.
-    pub(crate) lit: [u32; 3],
+    /// Gouraud: the lit colour, Q16 in [0, 65536] per channel. Phong: the normal in camera
+    /// axes, Q1.14.
+    pub(crate) shade: [i32; 3],
 }
 
 /// Shifts a 64-bit vector right (the same amount for every component) until it fits in 31 bits.
@@ -44,17 +45,20 @@ pub(crate) fn light_vertex(
     p: Position,
     n: &Normal,
     c: &Color,
-) -> [u32; 3] {
+) -> [i32; 3] {
     let mut l = [[0i32; 3]; MAX_LIGHTS];
     for (dst, light) in l.iter_mut().zip(model.lights.iter()) {
         *dst = direction(p, light.position);
     }
     let v = direction(p, eye.map(|c| c as i64));
     let color = c.map(|c| c.to_bits() as u32);
-    model.intensity(normal_q15(n), v, &l[..model.lights.len()], color)
+    // Q16 in [0, 2^16]: fits i32.
+    model
+        .intensity(normal_q15(n), v, &l[..model.lights.len()], color)
+        .map(|c| c as i32)
 }
 
-/// Transforms one vertex (its `lit` colour is left for the Gouraud pass).
+/// Transforms one vertex (its `shade` attribute is left to the frame).
 #[inline]
 pub(crate) fn project_vertex(
     camera: &Camera,
@@ -72,6 +76,6 @@ pub(crate) fn project_vertex(
         cam,
         screen,
         outcode,
-        lit: [0; 3],
+        shade: [0; 3],
     }
 }

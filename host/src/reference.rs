@@ -28,14 +28,15 @@ fn cross(a: V3, b: V3) -> V3 {
         a[0] * b[1] - a[1] * b[0],
     ]
 }
-/// Unit vector, or zero for a zero (or non-finite) length.
+/// Unit vector, or zero for a zero (or non-finite) length. Divided by its largest component
+/// first, so that squaring cannot overflow f32 (lights at 1e30).
 fn normalize(a: V3) -> V3 {
-    let l = dot(a, a).sqrt();
-    if l > 0.0 && l.is_finite() {
-        scale(a, 1.0 / l)
-    } else {
-        [0.0; 3]
+    let m = a[0].abs().max(a[1].abs()).max(a[2].abs());
+    if !(m > 0.0 && m.is_finite()) {
+        return [0.0; 3];
     }
+    let a = scale(a, 1.0 / m);
+    scale(a, 1.0 / dot(a, a).sqrt())
 }
 fn f32s(v: [f64; 3]) -> V3 {
     v.map(|c| c as f32)

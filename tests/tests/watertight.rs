@@ -5,8 +5,11 @@
 use fixshade_core::raster::triangle_spans;
 use fixshade_tests::*;
 
-/// Q.8 screen point.
+/// A screen point in the core's sub-pixel units.
 type P = [i32; 2];
+/// One pixel, and 1/256 of one (the units the random ranges below are written in).
+const O: i32 = 1 << fixshade_core::camera::SUBPIXEL_BITS;
+const S: i32 = O / 256;
 
 struct Rng(u64);
 impl Rng {
@@ -53,7 +56,7 @@ fn oracle(t: &[P; 3], w: usize, h: usize) -> Vec<u32> {
     let owns = |p: P, q: P| (p[1] == q[1] && q[0] > p[0]) || q[1] < p[1];
     for j in 0..h {
         for i in 0..w {
-            let (x, y) = (256 * i as i64 + 128, 256 * j as i64 + 128);
+            let (x, y) = ((O * i as i32 + O / 2) as i64, (O * j as i32 + O / 2) as i64);
             let inside = [(a, b), (b, c), (c, a)].iter().all(|&(p, q)| {
                 let v = e(p, q, x, y);
                 v > 0 || (v == 0 && owns(p, q))
@@ -73,13 +76,18 @@ fn every_triangle_draws_exactly_the_centres_it_contains() {
     for n in 0..4000 {
         let t: [P; 3] = match n % 4 {
             // Anywhere, sub-pixel positions, partly off screen.
-            0 => [0; 3].map(|_| [rng.range(-1500, 7500), rng.range(-1500, 6500)]),
-            // Corners on pixel centres and pixel edges only (multiples of 128).
-            1 => [0; 3].map(|_| [rng.range(-4, 52) * 128, rng.range(-4, 44) * 128]),
+            0 => [0; 3].map(|_| {
+                [
+                    rng.range(-1500 * S, 7500 * S),
+                    rng.range(-1500 * S, 6500 * S),
+                ]
+            }),
+            // Corners on pixel centres and pixel edges only (multiples of half a pixel).
+            1 => [0; 3].map(|_| [rng.range(-4, 52) * O / 2, rng.range(-4, 44) * O / 2]),
             // Slivers: the third corner within a few Q.8 units of the line through the first two.
             2 => {
-                let a = [rng.range(0, 6000), rng.range(0, 5000)];
-                let b = [rng.range(0, 6000), rng.range(0, 5000)];
+                let a = [rng.range(0, 6000 * S), rng.range(0, 5000 * S)];
+                let b = [rng.range(0, 6000 * S), rng.range(0, 5000 * S)];
                 let m = [
                     (a[0] + b[0]) / 2 + rng.range(-3, 4),
                     (a[1] + b[1]) / 2 + rng.range(-3, 4),
@@ -102,7 +110,7 @@ fn every_triangle_draws_exactly_the_centres_it_contains() {
 
 #[test]
 fn zero_area_triangles_draw_nothing() {
-    let q = |x: i32, y: i32| [x * 256 + 17, y * 256 + 5];
+    let q = |x: i32, y: i32| [x * O + 17, y * O + 5];
     for t in [
         [q(1, 1), q(1, 1), q(9, 4)],
         [q(3, 3), q(3, 3), q(3, 3)],
@@ -117,7 +125,7 @@ fn zero_area_triangles_draw_nothing() {
 /// A 48 x 40 pixel rectangle tiled by a jittered grid of points with random diagonals.
 fn tiling(rng: &mut Rng, cells: (usize, usize), snap: bool) -> Vec<[P; 3]> {
     let (cx, cy) = cells;
-    let (w, h) = (48 * 256, 40 * 256);
+    let (w, h) = (48 * O as usize, 40 * O as usize);
     let mut pts = vec![[0i32; 2]; (cx + 1) * (cy + 1)];
     for j in 0..=cy {
         for i in 0..=cx {
@@ -131,8 +139,8 @@ fn tiling(rng: &mut Rng, cells: (usize, usize), snap: bool) -> Vec<[P; 3]> {
             }
             if snap {
                 // Onto pixel centres or edges: the hard cases for the tie rule.
-                x = (x + 64) / 128 * 128;
-                y = (y + 64) / 128 * 128;
+                x = (x + O / 4) / (O / 2) * (O / 2);
+                y = (y + O / 4) / (O / 2) * (O / 2);
             }
             pts[j * (cx + 1) + i] = [x, y];
         }
@@ -184,13 +192,13 @@ fn tilings_cover_every_pixel_exactly_once() {
 fn fans_around_a_vertex_cover_every_pixel_once() {
     // Centre on a pixel centre, on a pixel corner, and anywhere; fans of 3 to 64 triangles.
     for centre in [
-        [20 * 256 + 128, 16 * 256 + 128],
-        [20 * 256, 16 * 256],
-        [19 * 256 + 77, 17 * 256 + 201],
+        [20 * O + O / 2, 16 * O + O / 2],
+        [20 * O, 16 * O],
+        [19 * O + 77 * S, 17 * O + 201 * S],
     ] {
         for n in [3usize, 4, 7, 16, 64] {
             // The rim: points on the boundary of the 40 x 32 rectangle, walked around it.
-            let (w, h) = (40 * 256i32, 32 * 256i32);
+            let (w, h) = (40 * O, 32 * O);
             let per = 2 * (w + h);
             let rim = |k: usize| -> P {
                 let s = (k as i64 * per as i64 / n as i64) as i32;

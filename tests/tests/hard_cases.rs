@@ -1,0 +1,318 @@
+//! Hard numerical cases, each with its expected outcome: an image within tolerance of the f32
+//! reference (and where it can be stated, the exact pixels), or a clear error.
+
+use fixshade::{core_image, reference_image, LightDesc, SceneDesc};
+use fixshade_core::{Components, Shading};
+use fixshade_tests::*;
+
+/// Both shaders within tolerance of the reference.
+fn both_within(label: &str, scene: &SceneDesc) {
+    for shading in SHADERS {
+        assert_within_tolerance(label, scene, opts(shading, Components::ALL));
+    }
+}
+
+/// A quad `[a, b, c, d]` as two triangles.
+fn add_quad(scene: &mut SceneDesc, q: [[f64; 3]; 4], color: [f64; 3]) {
+    add_triangle(scene, [q[0], q[1], q[2]], color);
+    add_triangle(scene, [q[0], q[2], q[3]], color);
+}
+
+fn covered(scene: &SceneDesc) -> usize {
+    core_image(scene, opts(Shading::Phong, Components::ALL))
+        .unwrap()
+        .covered
+        .iter()
+        .filter(|&&c| c)
+        .count()
+}
+
+/// 16 x 16 pixels; the plane z = 0 maps x in [-0.5, 0.5] onto the columns exactly:
+/// px = (x + 0.5) * 16, py = (0.5 - y) * 16.
+fn pixel_grid_scene() -> SceneDesc {
+    let mut s = empty_scene([16, 16]);
+    s.eye = [0.0, 0.0, 1.0];
+    s
+}
+
+fn px(i: f64) -> f64 {
+    i / 16.0 - 0.5
+}
+fn py(j: f64) -> f64 {
+    0.5 - j / 16.0
+}
+
+#[test]
+fn vertices_on_pixel_centres_and_pixel_edges() {
+    // Corners on pixel centres (x.5): a 6 x 4 square of centres (2.5..8.5, 3.5..7.5) covers
+    // columns 2..8 and rows 3..7 (top-left rule: the right and bottom edges are left out).
+    let mut s = pixel_grid_scene();
+    let q = |i: f64, j: f64| [px(i), py(j), 0.0];
+    add_quad(
+        &mut s,
+        [q(2.5, 3.5), q(8.5, 3.5), q(8.5, 7.5), q(2.5, 7.5)],
+        [0.7; 3],
+    );
+    assert_eq!(covered(&s), 6 * 4);
+    both_within("on centres", &s);
+    // Corners on pixel edges (integers): a 5 x 3 square covers exactly 15 pixels.
+    let mut s = pixel_grid_scene();
+    add_quad(
+        &mut s,
+        [q(10.0, 1.0), q(15.0, 1.0), q(15.0, 4.0), q(10.0, 4.0)],
+        [0.7; 3],
+    );
+    assert_eq!(covered(&s), 15);
+    both_within("on edges", &s);
+}
+
+/// A floor running from far in front of the camera to behind it.
+fn floor_scene() -> SceneDesc {
+    let mut s = empty_scene([128, 96]);
+    s.eye = [0.0, 1.0, 0.0];
+    s.lookat = [0.0, 0.8, -1.0];
+    s.sensor = [1.0, 0.75];
+    s.focal = 0.6;
+    s.lights[0].position = [0.0, 3.0, -4.0];
+    s.ks = 0.5;
+    s.n = 8.0;
+    // 8 x 8 tiles from z = +6 (behind) to z = -30 (in front).
+    for i in 0..8 {
+        for j in 0..8 {
+            let x0 = -8.0 + 2.0 * i as f64;
+            let z0 = 6.0 - 4.5 * j as f64;
+            let c = if (i + j) % 2 == 0 {
+                [0.9, 0.8, 0.6]
+            } else {
+                [0.4, 0.5, 0.8]
+            };
+            add_quad(
+                &mut s,
+                [
+                    [x0, 0.0, z0],
+                    [x0 + 2.0, 0.0, z0],
+                    [x0 + 2.0, 0.0, z0 - 4.5],
+                    [x0, 0.0, z0 - 4.5],
+                ],
+                c,
+            );
+        }
+    }
+    s
+}
+
+#[test]
+fn triangles_crossing_the_near_plane_are_clipped() {
+    let s = floor_scene();
+    // The floor fills the lower part of the image: rows below the horizon are all covered.
+    let img = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap();
+    let last_row = &img.covered[95 * 128..96 * 128];
+    assert!(last_row.iter().all(|&c| c), "bottom row not covered");
+    both_within("near-plane floor", &s);
+}
+
+#[test]
+fn triangles_wholly_behind_the_camera_draw_nothing() {
+    let mut s = empty_scene([32, 32]);
+    add_triangle(
+        &mut s,
+        [[-5.0, -5.0, 20.0], [5.0, -5.0, 20.0], [0.0, 5.0, 20.0]],
+        [1.0; 3],
+    );
+    add_triangle(
+        &mut s,
+        [[-5.0, -5.0, 10.5], [5.0, -5.0, 10.5], [0.0, 5.0, 10.5]],
+        [1.0; 3],
+    );
+    assert_eq!(covered(&s), 0);
+    let r = reference_image(&s, opts(Shading::Phong, Components::ALL)).unwrap();
+    assert!(r.covered.iter().all(|&c| !c));
+}
+
+#[test]
+fn camera_inside_the_mesh() {
+    let mut s = empty_scene([96, 72]);
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 3.0, [0.8, 0.6, 0.5]);
+    s.eye = [0.5, 0.3, 0.2];
+    s.lookat = [0.0, -1.0, -2.0];
+    s.sensor = [2.0, 1.5];
+    s.lights[0].position = [0.0, 1.0, 0.0];
+    assert_eq!(covered(&s), 96 * 72);
+    both_within("inside sphere", &s);
+}
+
+#[test]
+fn triangle_far_larger_than_the_screen() {
+    let mut s = empty_scene([64, 64]);
+    add_triangle(
+        &mut s,
+        [[-1e6, -1e6, 0.0], [1e6, -1e6, 0.0], [0.0, 1e6, -3.0]],
+        [0.6, 0.7, 0.8],
+    );
+    // and a small object in front of it, at the scale of the camera
+    add_sphere(&mut s, [0.5, 0.0, 2.0], 1.0, [0.9, 0.5, 0.3]);
+    assert_eq!(covered(&s), 64 * 64);
+    both_within("1e6 triangle", &s);
+}
+
+#[test]
+fn parallel_surfaces_close_together_far_from_the_camera() {
+    // Two squares 1e-3 apart at a distance of 1000 (relative separation 1e-6): the nearer one
+    // wins at every pixel, whichever is drawn first.
+    for near_first in [false, true] {
+        let mut s = empty_scene([48, 48]);
+        s.eye = [0.0, 0.0, 1000.0];
+        s.focal = 1000.0;
+        s.sensor = [12.0, 12.0];
+        s.lights[0].position = [0.0, 0.0, 2000.0];
+        let sq = |z: f64| {
+            [
+                [-4.0, -4.0, z],
+                [4.0, -4.0, z],
+                [4.0, 4.0, z],
+                [-4.0, 4.0, z],
+            ]
+        };
+        let (far, near) = ((sq(0.0), [0.0, 0.0, 1.0]), (sq(0.001), [1.0, 0.0, 0.0]));
+        let order = if near_first { [near, far] } else { [far, near] };
+        for (q, c) in order {
+            add_quad(&mut s, q, c);
+        }
+        let img = core_image(&s, opts(Shading::Gouraud, Components::ALL)).unwrap();
+        for (p, &c) in img.rgb.iter().zip(&img.covered) {
+            if c {
+                assert!(p[0] > 200 && p[2] < 20, "far surface showed through: {p:?}");
+            }
+        }
+        both_within("close surfaces", &s);
+    }
+}
+
+#[test]
+fn light_at_a_vertex_and_light_very_far_away() {
+    let mut s = empty_scene([64, 64]);
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.0, [0.8, 0.8, 0.8]);
+    // Exactly at a vertex of the sphere (a vertex on the equator facing the camera side).
+    let v = s.positions[8 * 24 + 6];
+    s.lights = vec![LightDesc {
+        position: v,
+        intensity: [1.0; 3],
+    }];
+    both_within("light at vertex", &s);
+    for far in [1e9, 1e15, 1e30] {
+        s.lights = vec![LightDesc {
+            position: [far, far, far],
+            intensity: [1.0; 3],
+        }];
+        both_within(&format!("light at {far:e}"), &s);
+    }
+}
+
+#[test]
+fn normals_that_cancel_to_zero_get_ambient_only() {
+    // A triangle and its mirror image (same corners, opposite winding): every vertex normal is
+    // zero, so only ambient light remains: 0.1 * 0.2 = 0.02 -> 5.
+    let mut s = empty_scene([32, 32]);
+    let t = [[-3.0, -3.0, 0.0], [3.0, -3.0, 0.0], [0.0, 3.0, 0.0]];
+    add_triangle(&mut s, t, [1.0; 3]);
+    add_triangle(&mut s, [t[0], t[2], t[1]], [1.0; 3]);
+    s.triangles[1] = [0, 2, 1];
+    s.positions.truncate(3);
+    s.colors.truncate(3);
+    for shading in SHADERS {
+        let img = core_image(&s, opts(shading, Components::ALL)).unwrap();
+        let lit: Vec<_> = img
+            .rgb
+            .iter()
+            .zip(&img.covered)
+            .filter(|(_, &c)| c)
+            .map(|(p, _)| *p)
+            .collect();
+        assert!(!lit.is_empty());
+        assert!(
+            lit.iter().all(|p| *p == [5, 5, 5]),
+            "{shading:?}: {:?}",
+            &lit[..4]
+        );
+        assert_within_tolerance("cancelling normals", &s, opts(shading, Components::ALL));
+    }
+}
+
+#[test]
+fn phong_exponents_0_1_and_200() {
+    let mut s = empty_scene([96, 96]);
+    // (Colours chosen so that no flat 255 C lands on a half level: 0.7 * 255 = 178.5 would.)
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.5, [0.71, 0.69, 0.9]);
+    s.lights[0].position = [2.0, 3.0, 8.0];
+    for n in [0.0, 1.0, 200.0] {
+        s.n = n;
+        for shading in SHADERS {
+            assert_within_tolerance(&format!("n = {n}"), &s, opts(shading, Components::SPECULAR));
+            assert_within_tolerance(&format!("n = {n}"), &s, opts(shading, Components::ALL));
+        }
+    }
+}
+
+#[test]
+fn intensities_and_colours_above_one_saturate() {
+    let mut s = empty_scene([48, 48]);
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.5, [3.0, 0.2, 15.0]);
+    s.lights[0].intensity = [40.0, 0.5, 1000.0];
+    s.ambient = [100.0; 3];
+    s.ka = 0.001; // 0.1: no saturation from ambient alone
+    both_within("bright", &s);
+    let img = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap();
+    // Blue saturates everywhere lit, never wraps to dark.
+    for (p, &c) in img.rgb.iter().zip(&img.covered) {
+        if c {
+            assert!(p[2] >= 25, "{p:?}");
+        }
+    }
+    assert!(img.rgb.iter().any(|p| p[2] == 255));
+}
+
+#[test]
+fn one_by_one_image_and_very_wide_images() {
+    let mut s = empty_scene([1, 1]);
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.0, [0.5; 3]);
+    assert_eq!(covered(&s), 1);
+    // One pixel: a mean is one pixel's error, so ask for what the f32 reference itself gets
+    // against an exact evaluation: at most one level.
+    for shading in SHADERS {
+        let st = figures("1x1", &s, opts(shading, Components::ALL));
+        assert!(st.max <= 1 && st.object_pixels == 1, "{st:?}");
+    }
+    let mut s = empty_scene([1024, 8]);
+    s.sensor = [8.0, 0.0625];
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.0, [0.5; 3]);
+    add_sphere(&mut s, [-20.0, 0.0, -30.0], 6.0, [0.3, 0.9, 0.3]);
+    both_within("1024x8", &s);
+    let mut s = empty_scene([8, 700]);
+    s.sensor = [0.05, 4.375];
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.0, [0.5; 3]);
+    both_within("8x700", &s);
+}
+
+#[test]
+fn empty_mesh_renders_the_background() {
+    let mut s = empty_scene([20, 10]);
+    s.background = [0.2, 0.4, 0.6];
+    let img = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap();
+    assert!(img.rgb.iter().all(|p| *p == [51, 102, 153]));
+    assert!(img.covered.iter().all(|c| !c));
+}
+
+#[test]
+fn up_nearly_parallel_is_valid_exactly_parallel_is_an_error() {
+    let mut s = empty_scene([32, 32]);
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.0, [0.5; 3]);
+    s.up = [1e-4, 0.0, 1.0]; // 0.006 degrees from the view axis
+    both_within("up nearly parallel", &s);
+    s.up = [0.0, 0.0, -3.0];
+    let e = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap_err();
+    assert!(e.0.contains("parallel"), "{e}");
+    s.up = [0.0, 1.0, 0.0];
+    s.lookat = s.eye;
+    let e = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap_err();
+    assert!(e.0.contains("coincide"), "{e}");
+}
