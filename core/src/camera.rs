@@ -78,7 +78,7 @@ impl Camera {
     /// Camera coordinates of any `i64` point (a light), as a mantissa and an exponent:
     /// `m * 2^e` with the largest component of `m` in [2^29, 2^30) (or `m` zero). The rotation
     /// runs in `i128` (`|p - eye| < 2^62`, basis Q1.30: products below 2^92).
-    pub(crate) fn to_camera_wide(&self, p: [i64; 3]) -> ([i32; 3], i32) {
+    pub(crate) fn light_in_camera(&self, p: [i64; 3]) -> ([i32; 3], i32) {
         let q = [0, 1, 2].map(|k| p[k] as i128 - self.eye[k] as i128);
         let c = self
             .basis

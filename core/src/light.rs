@@ -68,7 +68,7 @@ impl LightModel {
         let mut v = Vec::new();
         for l in lights.iter().take(MAX_LIGHTS) {
             // Capacity is MAX_LIGHTS and at most that many are taken: push cannot fail.
-            let (cam, cam_exp) = camera.to_camera_wide(l.position);
+            let (cam, cam_exp) = camera.light_in_camera(l.position);
             let _ = v.push(FrameLight {
                 position: l.position,
                 intensity: l.intensity.map(|c| c.to_bits() as u64),
