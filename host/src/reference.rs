@@ -55,9 +55,12 @@ pub struct RefImage {
     pub covered: Vec<bool>,
 }
 
-/// Vertex normals by the contract (rule 6), in f32.
+/// Vertex normals by the contract (rule 6), in f32. A sum that cancels to rounding noise (below
+/// 1e-5 of the number of faces it adds, as a triangle and its mirror give) is taken as zero,
+/// the contract's fallback, instead of a random direction.
 pub fn vertex_normals(p: &[V3], tris: &[[u32; 3]]) -> Vec<V3> {
     let mut n = vec![[0.0f32; 3]; p.len()];
+    let mut count = vec![0u32; p.len()];
     for t in tris {
         let [a, b, c] = t.map(|i| p[i as usize]);
         let f = cross(sub(b, a), sub(c, a));
@@ -67,9 +70,19 @@ pub fn vertex_normals(p: &[V3], tris: &[[u32; 3]]) -> Vec<V3> {
         let f = normalize(f);
         for &i in t {
             n[i as usize] = add(n[i as usize], f);
+            count[i as usize] += 1;
         }
     }
-    n.into_iter().map(normalize).collect()
+    n.into_iter()
+        .zip(count)
+        .map(|(s, k)| {
+            if dot(s, s).sqrt() <= 1e-5 * k as f32 {
+                [0.0; 3]
+            } else {
+                normalize(s)
+            }
+        })
+        .collect()
 }
 
 struct Lighting {

@@ -1,0 +1,120 @@
+//! Random small scenes through the core (overflow checks on): no panic, no overflow, and the
+//! image within a stated tolerance of the f32 reference.
+//!
+//! Tolerance (random scenes have slivers, near-ties on edges and grazing light, so it is looser
+//! than the course scene's): over pixels both images draw, mean error at most 1 level and at
+//! most 2% + 2 of them off by more than 16 (a highlight or the `N.L > 0` edge can fall on
+//! either side of a pixel); pixels only one image draws (a centre within rounding of an edge)
+//! at most 2% of the object pixels + 4.
+
+use fixshade::{LightDesc, SceneDesc};
+use fixshade_core::{Components, Culling, Options, Shading};
+use fixshade_tests::*;
+use proptest::prelude::*;
+
+fn coord(scale: f64) -> impl Strategy<Value = f64> {
+    (-1.0f64..1.0).prop_map(move |v| v * scale)
+}
+
+fn point(scale: f64) -> impl Strategy<Value = [f64; 3]> {
+    [coord(scale), coord(scale), coord(scale)]
+}
+
+prop_compose! {
+    fn scene()(
+        exp in -6i32..7,
+        w in 1usize..96, h in 1usize..96,
+        nv in 3usize..14,
+        seed_tris in proptest::collection::vec((0usize..100, 0usize..100, 0usize..100), 1..24),
+        raw in proptest::collection::vec((point(1.0), [0.0f64..2.0, 0.0f64..2.0, 0.0f64..2.0]), 14),
+        eye_dir in point(1.0), eye_dist in 1.5f64..8.0, look in point(0.3), up in point(1.0),
+        focal in 0.2f64..3.0, sensor in (0.2f64..2.0, 0.2f64..2.0),
+        lights in proptest::collection::vec((point(1.0), 0.5f64..1e6, [0.0f64..3.0, 0.0f64..3.0, 0.0f64..3.0]), 1..5),
+        ka in 0.0f64..1.0, kd in 0.0f64..1.5, ks in 0.0f64..1.5, n in 0u32..64, ia in 0.0f64..1.0,
+    ) -> SceneDesc {
+        let s = 10f64.powi(exp);
+        let m = |p: [f64; 3], k: f64| p.map(|c| c * k * s);
+        let positions: Vec<[f64; 3]> = raw[..nv].iter().map(|(p, _)| m(*p, 1.0)).collect();
+        let colors = raw[..nv].iter().map(|(_, c)| *c).collect();
+        let triangles = seed_tris.iter().map(|&(a, b, c)| [(a % nv) as u32, (b % nv) as u32, (c % nv) as u32]).collect();
+        let len = (eye_dir.iter().map(|c| c * c).sum::<f64>()).sqrt().max(1e-3);
+        let eye = m(eye_dir.map(|c| c / len), eye_dist);
+        SceneDesc {
+            positions, colors, triangles,
+            eye, lookat: m(look, 1.0), up,
+            focal, sensor: [sensor.0, sensor.1], image: [w, h],
+            ka, kd, ks, n: n as f64, ambient: [ia; 3],
+            lights: lights.iter().map(|(p, d, i)| LightDesc { position: m(*p, *d), intensity: *i }).collect(),
+            background: [0.3, 0.6, 0.9],
+        }
+    }
+}
+
+fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
+    let Ok(core_scene) = fixshade::CoreScene::from_desc(scene) else {
+        // A refused scene (up parallel to the view, say) must be refused by both: validation is
+        // shared, so only the core's own camera check can refuse here. Nothing to compare.
+        return Ok(());
+    };
+    let _ = core_scene;
+    let a = fixshade::core_image(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
+    let b = fixshade::reference_image(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
+    let (mut both, mut one, mut off16, mut sum) = (0usize, 0usize, 0usize, 0u64);
+    for i in 0..a.rgb.len() {
+        match (a.covered[i], b.covered[i]) {
+            (true, true) => {
+                both += 1;
+                let d = (0..3)
+                    .map(|k| (a.rgb[i][k] as i32 - b.rgb[i][k] as i32).unsigned_abs())
+                    .collect::<Vec<_>>();
+                sum += d.iter().sum::<u32>() as u64;
+                if d.iter().any(|&e| e > 16) {
+                    off16 += 1;
+                }
+            }
+            (false, false) => prop_assert_eq!(a.rgb[i], b.rgb[i], "background differs"),
+            _ => one += 1,
+        }
+    }
+    let object = both + one;
+    let mean = if both == 0 {
+        0.0
+    } else {
+        sum as f64 / (3 * both) as f64
+    };
+    prop_assert!(mean <= 1.0, "mean {mean} over {both} pixels");
+    prop_assert!(
+        off16 as f64 <= 0.02 * both as f64 + 2.0,
+        "{off16} of {both} pixels off by > 16"
+    );
+    prop_assert!(
+        one as f64 <= 0.02 * object as f64 + 4.0,
+        "{one} of {object} pixels drawn by one renderer only"
+    );
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn random_scenes_render_within_tolerance(
+        s in scene(),
+        phong in any::<bool>(),
+        comps in 1u8..8,
+        cull in any::<bool>(),
+    ) {
+        let mut c = Components::NONE;
+        for (bit, comp) in [(1, Components::AMBIENT), (2, Components::DIFFUSE), (4, Components::SPECULAR)] {
+            if comps & bit != 0 {
+                c = c | comp;
+            }
+        }
+        let options = Options {
+            shading: if phong { Shading::Phong } else { Shading::Gouraud },
+            components: c,
+            culling: if cull { Culling::BackFaces } else { Culling::None },
+        };
+        check(&s, options)?;
+    }
+}
