@@ -47,9 +47,11 @@
 //!   `i64` within ±2^60. The near plane is [`Camera::near`] grid units (default 2^12).
 //! - Geometry beyond a guard band of 2^14 pixels from the image centre is clipped, so screen
 //!   coordinates stay below 2^15 pixels; they carry 12 sub-pixel bits.
-//! - Depth is `2^30 z0 / z` in a `u32` buffer (larger is nearer; 0 is empty).
-//! - Perspective weights keep 15 bits within each triangle: where one corner is over 2^15 times
-//!   deeper than another, attributes near the far corner lose precision.
+//! - Depth: each triangle's `1/z` plane is scaled by a power of two of its own; the `u32` depth
+//!   buffer holds a float-like key of `1/z` (7-bit exponent, 25-bit mantissa): larger is nearer,
+//!   0 is empty, and the resolution is relative (2^-25) at every distance.
+//! - Phong rebuilds each pixel's point from its view ray and depth; perspective weights keep
+//!   their fraction through the attribute planes.
 //!
 //! ## No panics
 //! Every entry point checks its input (lengths, indices, coordinate and light bounds, image

@@ -148,7 +148,7 @@ impl Edge {
     }
 }
 
-/// First row whose centre is at or below `y` (Q.8).
+/// First row whose centre is at or below `y` (Q.12).
 #[inline]
 fn first_row(y: i64) -> i64 {
     ceil_div(y - HALF, ONE)

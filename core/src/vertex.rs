@@ -13,7 +13,7 @@ use crate::scene::{Color, Normal, Position, MAX_LIGHTS};
 pub struct ProjectedVertex {
     /// Camera coordinates, grid units (below 2^30).
     pub(crate) cam: [i32; 3],
-    /// Screen position in Q.8 pixels (valid when `outcode == 0`).
+    /// Screen position in Q.12 pixels (valid when `outcode == 0`).
     pub(crate) screen: [i32; 2],
     /// Bit `k` set when clip plane `k` is violated (near, left, right, top, bottom).
     pub(crate) outcode: u8,

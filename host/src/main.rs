@@ -58,10 +58,19 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         figures: Option<PathBuf>,
     },
-    /// Compare the core's image with the f32 reference's.
+    /// Compare the core's image with the f32 reference's, per shader and light component.
     Compare {
-        #[command(flatten)]
-        opts: RenderOpts,
+        /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
+        scene: Option<PathBuf>,
+        /// Only this shading (default: both).
+        #[arg(long, value_enum)]
+        shader: Option<ShaderArg>,
+        /// Only these components (default: ambient, diffuse, specular and all, one row each).
+        #[arg(long)]
+        light: Option<String>,
+        /// Skip back faces.
+        #[arg(long)]
+        cull: bool,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -180,45 +189,75 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             }
             Ok(())
         }
-        Command::Compare { opts, json, diff } => {
-            let desc = load(opts.scene.as_ref())?;
-            let o = options(&opts)?;
-            let core = core_image(&desc, o)?;
-            let reference = reference_image(&desc, o)?;
-            let stats = compare(&core, &reference);
-            if let Some(path) = diff {
-                save_png(&heat_map(&core, &reference), &path)?;
+        Command::Compare {
+            scene,
+            shader,
+            light,
+            cull,
+            json,
+            diff,
+        } => {
+            let desc = load(scene.as_ref())?;
+            let shadings: Vec<(&str, Shading)> = match shader {
+                Some(ShaderArg::Phong) => vec![("phong", Shading::Phong)],
+                Some(ShaderArg::Gouraud) => vec![("gouraud", Shading::Gouraud)],
+                None => FIGURES.to_vec(),
+            };
+            let components: Vec<(String, Components)> = match &light {
+                Some(l) => vec![(l.clone(), parse_components(l)?)],
+                None => COMPONENTS
+                    .iter()
+                    .map(|(n, c)| (n.to_string(), *c))
+                    .collect(),
+            };
+            let name = scene_name(scene.as_ref());
+            let mut rows = Vec::new();
+            for &(sname, shading) in &shadings {
+                for (cname, comps) in &components {
+                    let o = Options {
+                        shading,
+                        components: *comps,
+                        culling: if cull {
+                            Culling::BackFaces
+                        } else {
+                            Culling::None
+                        },
+                    };
+                    let core = core_image(&desc, o)?;
+                    let reference = reference_image(&desc, o)?;
+                    let stats = compare(&core, &reference);
+                    if let Some(path) = &diff {
+                        // One map: the last configuration compared (all components of the last
+                        // shader by default).
+                        save_png(&heat_map(&core, &reference), path)?;
+                    }
+                    if !json {
+                        println!(
+                            "{name} {sname:<7} {cname:<8} mean {:.4}  p99 {}  max {:>3}  PSNR {:>5.1} dB  off>16 {:>4}  object pixels {}  {}",
+                            stats.mean,
+                            stats.p99,
+                            stats.max,
+                            stats.psnr,
+                            stats.off16,
+                            stats.object_pixels,
+                            if stats.within_tolerance() { "within tolerance" } else { "OUT OF TOLERANCE" }
+                        );
+                    }
+                    rows.push(stats_json(sname, cname, &stats));
+                }
             }
             if json {
-                println!("{}", stats_json(&opts, &stats));
-            } else {
-                println!(
-                    "{} {} {}: mean {:.3}  p99 {}  max {}  PSNR {:.1} dB  off>16 {}  object pixels {}  {}",
-                    scene_name(opts.scene.as_ref()),
-                    match o.shading {
-                        Shading::Phong => "phong",
-                        Shading::Gouraud => "gouraud",
-                    },
-                    opts.light,
-                    stats.mean,
-                    stats.p99,
-                    stats.max,
-                    stats.psnr,
-                    stats.off16,
-                    stats.object_pixels,
-                    if stats.within_tolerance() { "within tolerance" } else { "OUT OF TOLERANCE" }
-                );
+                println!("{}", serde_json::json!({ "scene": name, "results": rows }));
             }
             Ok(())
         }
     }
 }
 
-fn stats_json(opts: &RenderOpts, s: &ErrorStats) -> String {
+fn stats_json(shader: &str, light: &str, s: &ErrorStats) -> serde_json::Value {
     serde_json::json!({
-        "scene": scene_name(opts.scene.as_ref()),
-        "shader": match opts.shader { ShaderArg::Phong => "phong", ShaderArg::Gouraud => "gouraud" },
-        "light": opts.light,
+        "shader": shader,
+        "light": light,
         "mean": s.mean,
         "p99": s.p99,
         "max": s.max,
@@ -227,5 +266,4 @@ fn stats_json(opts: &RenderOpts, s: &ErrorStats) -> String {
         "object_pixels": s.object_pixels,
         "within_tolerance": s.within_tolerance(),
     })
-    .to_string()
 }
