@@ -90,6 +90,8 @@ pub enum BufferKind {
     Vertices,
     /// Normal output or scratch.
     Normals,
+    /// Triangle order scratch.
+    Order,
 }
 
 impl fmt::Display for BufferKind {
@@ -99,6 +101,7 @@ impl fmt::Display for BufferKind {
             BufferKind::Depth => "depth buffer",
             BufferKind::Vertices => "vertex scratch buffer",
             BufferKind::Normals => "normal buffer",
+            BufferKind::Order => "triangle order buffer",
         })
     }
 }

@@ -92,16 +92,20 @@ impl LightModel {
     #[inline]
     pub fn intensity(&self, n: [i32; 3], v: [i32; 3], l: &[[i32; 3]], color: [u32; 3]) -> [u32; 3] {
         let mut sum = [0u64; 3]; // Q16 per channel
+                                 // Cosines clamp to [-1, 1] (Q2.30): a no-op for unit vectors, and it keeps a caller's
+                                 // non-unit normals (I2F14 allows up to 2 per component) from overflowing below.
+        let cos = |a: [i32; 3], b: [i32; 3]| dot(a, b).clamp(-(1 << 30), 1 << 30);
+        let nv = cos(n, v);
         for (light, l) in self.lights.iter().zip(l) {
-            let nl = dot(n, *l);
+            let nl = cos(n, *l);
             if nl <= 0 {
                 continue;
             }
-            let nl = nl as u64; // Q2.30, <= 2^30 (1 + 2^-14)
-            let mut t = self.kd * nl; // < 2^32 * 2^31 = 2^63
+            let nl = nl as u64; // Q2.30, <= 2^30
+            let mut t = self.kd * nl; // < 2^32 * 2^30 = 2^62
             if self.ks > 0 {
-                // R.V = 2 (N.L)(N.V) - L.V, Q2.30: products below 2^61.
-                let rv = ((2 * nl as i64 * dot(n, v)) >> 30) - dot(*l, v);
+                // R.V = 2 (N.L)(N.V) - L.V, Q2.30: the product is at most 2^61.
+                let rv = ((2 * nl as i64 * nv) >> 30) - cos(*l, v);
                 let rv = rv.clamp(0, 1 << 30) as u32;
                 let spec = powi_q30(rv, self.n) as u64;
                 t = t.saturating_add(self.ks * spec);

@@ -50,11 +50,49 @@ pub struct Frame<'a, I: VertexIndex> {
     projection: Projection,
     model: LightModel,
     vertices: &'a [ProjectedVertex],
+    /// Front-to-back drawing order (see [`Frame::new_sorted`]); empty for mesh order.
+    order: &'a [u64],
 }
 
 impl<'a, I: VertexIndex> Frame<'a, I> {
+    /// Like [`Frame::new`], then sorts the triangles front to back by their nearest corner into
+    /// `order` (one entry per triangle), so that hidden fragments fail the depth test before they
+    /// are shaded. The order is the frame's, shared by every band, so bands still give exactly
+    /// the full frame's pixels. Where two triangles give a pixel the same depth key, the one
+    /// drawn first keeps it, so the pixels can differ from mesh order at exact ties only.
+    pub fn new_sorted(
+        scene: &'a Scene<'a, I>,
+        options: Options,
+        width: usize,
+        height: usize,
+        scratch: &'a mut [ProjectedVertex],
+        order: &'a mut [u64],
+    ) -> Result<Self, Error> {
+        let triangles = scene.mesh.triangles();
+        if order.len() != triangles.len() || triangles.len() > u32::MAX as usize {
+            return Err(Error::BufferSize {
+                buffer: BufferKind::Order,
+                expected: triangles.len(),
+                actual: order.len(),
+            });
+        }
+        let mut frame = Frame::new(scene, options, width, height, scratch)?;
+        for (k, (slot, t)) in order.iter_mut().zip(triangles).enumerate() {
+            // Nearest corner's camera depth, offset to unsigned (|z| < 2^30), above the index.
+            let z = t
+                .iter()
+                .map(|i| frame.vertices[i.index()].cam[2])
+                .min()
+                .unwrap_or(0);
+            *slot = ((z as i64 + (1 << 31)) as u64) << 32 | k as u64;
+        }
+        order.sort_unstable();
+        frame.order = order;
+        Ok(frame)
+    }
+
     /// Runs the vertex stage into `scratch` (one entry per mesh vertex) for an image of
-    /// `width x height` pixels.
+    /// `width x height` pixels. Triangles are drawn in mesh order.
     pub fn new(
         scene: &'a Scene<'a, I>,
         options: Options,
@@ -106,6 +144,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             projection,
             model,
             vertices: scratch,
+            order: &[],
         })
     }
 
@@ -231,7 +270,14 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let width = self.width() as i64;
         let mesh = &self.scene.mesh;
         let near = self.scene.camera.near();
-        for tri in mesh.triangles() {
+        let triangles = mesh.triangles();
+        for n in 0..triangles.len() {
+            // Mesh order, or the sorted order's low halves (triangle indices, below the count).
+            let t = match self.order.get(n) {
+                Some(key) => (key & 0xffff_ffff) as usize,
+                None => n,
+            };
+            let tri = &triangles[t];
             let idx = [tri[0].index(), tri[1].index(), tri[2].index()];
             let pv = idx.map(|i| &self.vertices[i]);
             if pv[0].outcode & pv[1].outcode & pv[2].outcode != 0 {

@@ -179,6 +179,8 @@ pub struct CoreBuffers {
     pub depth: Vec<u32>,
     /// Per-vertex scratch.
     pub vertices: Vec<ProjectedVertex>,
+    /// Triangle order scratch (front to back).
+    pub order: Vec<u64>,
 }
 
 impl CoreBuffers {
@@ -189,19 +191,27 @@ impl CoreBuffers {
             colors: vec![Rgb888::new(0, 0, 0); n],
             depth: vec![0; n],
             vertices: vec![ProjectedVertex::default(); scene.positions.len()],
+            order: vec![0; scene.triangles.len()],
         }
     }
 }
 
-/// Renders `scene` through the core into `buf`.
+/// Renders `scene` through the core into `buf`, triangles front to back.
 pub fn render_core(
     scene: &CoreScene,
     options: Options,
     buf: &mut CoreBuffers,
 ) -> Result<(), SceneError> {
     let s = scene.scene()?;
-    let frame = Frame::new(&s, options, scene.width, scene.height, &mut buf.vertices)
-        .map_err(|e| SceneError(format!("frame: {e}")))?;
+    let frame = Frame::new_sorted(
+        &s,
+        options,
+        scene.width,
+        scene.height,
+        &mut buf.vertices,
+        &mut buf.order,
+    )
+    .map_err(|e| SceneError(format!("frame: {e}")))?;
     frame
         .render(&mut buf.colors, &mut buf.depth)
         .map_err(|e| SceneError(format!("render: {e}")))

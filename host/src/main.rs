@@ -58,6 +58,32 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         figures: Option<PathBuf>,
     },
+    /// Time frames (median, spread, pixels per second) with their error against the reference.
+    Bench {
+        /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
+        scene: Option<PathBuf>,
+        /// Shading.
+        #[arg(long, value_enum, default_value = "phong")]
+        shader: ShaderArg,
+        /// Light components.
+        #[arg(long, default_value = "all")]
+        light: String,
+        /// Frames to time (one frame of work each).
+        #[arg(long, default_value_t = 20)]
+        frames: usize,
+        /// Time the f32 reference renderer instead of the core.
+        #[arg(long)]
+        reference: bool,
+        /// Render each frame in this many horizontal bands on as many threads.
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Skip back faces.
+        #[arg(long)]
+        cull: bool,
+        /// Also write the figures as JSON to this file.
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+    },
     /// Compare the core's image with the f32 reference's, per shader and light component.
     Compare {
         /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
@@ -81,11 +107,29 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // A last line of defence: should a bug panic anyway, say so in one line and exit with 2
+    // like any other failure, instead of a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        eprintln!("fixshade: internal error (a bug; please report it): {msg}");
+        std::process::exit(2);
+    }));
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("fixshade: {e}");
+            // One line, whatever the message holds.
+            let line = e
+                .to_string()
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ");
+            eprintln!("fixshade: {line}");
             ExitCode::from(2)
         }
     }
@@ -186,6 +230,59 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     },
                     output.display()
                 );
+            }
+            Ok(())
+        }
+        Command::Bench {
+            scene,
+            shader,
+            light,
+            frames,
+            reference,
+            threads,
+            cull,
+            json,
+        } => {
+            if frames == 0 || threads == 0 {
+                return Err(SceneError(
+                    "--frames and --threads must be at least 1".into(),
+                ));
+            }
+            let desc = load(scene.as_ref())?;
+            let options = options(&RenderOpts {
+                scene: None,
+                shader,
+                light: light.clone(),
+                cull,
+            })?;
+            let r = fixshade::bench::bench(
+                &desc,
+                fixshade::bench::BenchConfig {
+                    options,
+                    reference,
+                    frames,
+                    threads,
+                },
+            )?;
+            let who = if reference {
+                "f32 reference"
+            } else {
+                "fixed-point core"
+            };
+            println!(
+                "{} {} {light} ({who}, {threads} thread{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels",
+                scene_name(scene.as_ref()),
+                match shader { ShaderArg::Phong => "phong", ShaderArg::Gouraud => "gouraud" },
+                if threads == 1 { "" } else { "s" },
+                r.ms_median, r.ms_min, r.ms_max,
+                r.pixels_per_second / 1e6,
+                r.error.mean, r.error.p99, r.error.max, r.error.off16, r.error.object_pixels
+            );
+            if let Some(path) = json {
+                let text =
+                    serde_json::to_string_pretty(&r).map_err(|e| SceneError(e.to_string()))?;
+                std::fs::write(&path, text)
+                    .map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))?;
             }
             Ok(())
         }

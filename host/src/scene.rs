@@ -52,6 +52,11 @@ pub struct LightDesc {
 /// Largest image width or height accepted (the core's limit), checked before any allocation.
 pub const MAX_IMAGE_DIM: usize = fixshade_core::MAX_IMAGE_DIM as usize;
 
+/// Most vertices in one scene (indices are `u32`; per-vertex scratch is 36 bytes a vertex).
+pub const MAX_VERTICES: usize = 1 << 24;
+/// Most triangles in one scene.
+pub const MAX_TRIANGLES: usize = 1 << 24;
+
 /// A problem with a scene, named for the user.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct SceneError(pub String);
@@ -73,6 +78,13 @@ impl SceneDesc {
     /// Checks what every renderer needs: finite numbers, sizes, indices, lens, camera, ranges.
     /// Loaders call it; the message names the offending field.
     pub fn validate(&self) -> Result<(), SceneError> {
+        if self.positions.len() > MAX_VERTICES || self.triangles.len() > MAX_TRIANGLES {
+            return err(format!(
+                "mesh of {} vertices and {} triangles is too large: at most {MAX_VERTICES} of each",
+                self.positions.len(),
+                self.triangles.len()
+            ));
+        }
         if self.colors.len() != self.positions.len() {
             return err(format!(
                 "{} vertices but {} vertex colours",

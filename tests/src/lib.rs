@@ -135,3 +135,198 @@ pub fn add_sphere(scene: &mut SceneDesc, centre: [f64; 3], r: f64, color: [f64; 
         }
     }
 }
+
+/// Fuzzing entry points, shared by the `cargo fuzz` targets (`fuzz/`) and the bounded
+/// property tests that CI runs. Each must return without panicking for any bytes.
+pub mod fuzzing {
+    use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};
+    use fixshade_core::{
+        Camera, Components, Culling, Frame, Lens, Light, Material, Mesh, Options, ProjectedVertex,
+        Rgb565, Rgb888, Scene, Shading,
+    };
+
+    /// Reads numbers from bytes; zeros once they run out.
+    struct Bytes<'a>(&'a [u8]);
+    impl Bytes<'_> {
+        fn u8(&mut self) -> u8 {
+            match self.0.split_first() {
+                Some((&b, rest)) => {
+                    self.0 = rest;
+                    b
+                }
+                None => 0,
+            }
+        }
+        fn u32(&mut self) -> u32 {
+            u32::from_le_bytes([self.u8(), self.u8(), self.u8(), self.u8()])
+        }
+        fn i32(&mut self) -> i32 {
+            self.u32() as i32
+        }
+        /// Within the grid (±2^28) at any scale, or anything when `wild`.
+        fn coord(&mut self, wild: bool) -> i32 {
+            let k = self.u8();
+            let sh = if wild { k % 4 } else { 4 + k % 28 };
+            self.i32() >> sh
+        }
+        /// Within the light grid (±2^60), or anything when `wild`.
+        fn i64(&mut self, wild: bool) -> i64 {
+            let k = self.u8();
+            let sh = if wild { k % 4 } else { 4 + k % 60 };
+            ((self.u32() as u64) << 32 | self.u32() as u64) as i64 >> sh
+        }
+    }
+
+    /// Decodes a mesh, camera, lights, material, options, image and buffer sizes from `data`
+    /// and renders through the core (full frame or a band), with either colour type. Errors are
+    /// fine; panics are not. Returns whether the input got as far as a frame.
+    pub fn core(data: &[u8]) -> bool {
+        let mut b = Bytes(data);
+        // One input in four breaks one thing on purpose (chosen by `bad`); the rest are valid
+        // where validity is cheap to aim for, so that most inputs reach the renderer.
+        let bad = if b.u8() % 4 == 0 { b.u8() % 8 } else { 255 };
+        let nv = (b.u8() % 12) as usize;
+        let nt = (b.u8() % 16) as usize;
+        let positions: Vec<[i32; 3]> = (0..nv)
+            .map(|_| [b.coord(bad == 0), b.coord(false), b.coord(false)])
+            .collect();
+        let normals: Vec<[I2F14; 3]> = (0..nv)
+            .map(|_| [0; 3].map(|_| I2F14::from_bits(b.u32() as i16)))
+            .collect();
+        let colors: Vec<[U4F12; 3]> = (0..nv)
+            .map(|_| [0; 3].map(|_| U4F12::from_bits(b.u32() as u16)))
+            .collect();
+        let spread = nv as u8 + (bad == 1) as u8;
+        let tris: Vec<[u16; 3]> = (0..nt)
+            .map(|_| [0; 3].map(|_| (b.u8() % spread.max(1)) as u16))
+            .collect();
+        let Ok(mesh) = Mesh::new(&positions, &normals, &colors, &tris) else {
+            return false;
+        };
+        let eye = [b.coord(bad == 2), b.coord(false), b.coord(false)];
+        let target = [b.i32(), b.i32(), b.i32()];
+        let up = [b.i32(), b.i32(), b.i32()];
+        let near = if bad == 3 { b.i32() } else { b.u8() as i32 + 1 };
+        let Ok(camera) = Camera::look_at(eye, target, up, near) else {
+            return false;
+        };
+        // Sensor and focal within a factor 2^8 of each other, or anything.
+        let lens_shift = if bad == 4 { 0 } else { 16 };
+        let mut lens_value = || {
+            U16F16::from_bits(
+                (b.u32() >> lens_shift).wrapping_add((1 << 16) + ((b.u8() as u32) << 12)),
+            )
+        };
+        let lens = Lens {
+            focal: lens_value(),
+            sensor_width: lens_value(),
+            sensor_height: lens_value(),
+        };
+        let nl = (b.u8() % 5) as usize + (bad == 6) as usize;
+        let lights: Vec<Light> = (0..nl)
+            .map(|_| Light {
+                position: [b.i64(bad == 5), b.i64(false), b.i64(false)],
+                intensity: [0; 3].map(|_| U16F16::from_bits(b.u32())),
+            })
+            .collect();
+        let material = Material {
+            ka: U16F16::from_bits(b.u32()),
+            kd: U16F16::from_bits(b.u32()),
+            ks: U16F16::from_bits(b.u32()),
+            n: b.u32() as u16 % 300,
+            ambient: [0; 3].map(|_| U16F16::from_bits(b.u32())),
+        };
+        let flags = b.u8();
+        let options = Options {
+            shading: if flags & 1 == 0 {
+                Shading::Phong
+            } else {
+                Shading::Gouraud
+            },
+            components: [
+                Components::AMBIENT,
+                Components::DIFFUSE,
+                Components::SPECULAR,
+                Components::ALL,
+            ][(flags >> 1) as usize % 4],
+            culling: if flags & 8 == 0 {
+                Culling::None
+            } else {
+                Culling::BackFaces
+            },
+        };
+        let scene = Scene {
+            mesh,
+            camera,
+            lens,
+            lights: &lights,
+            material,
+            background: Rgb888::new(1, 2, 3),
+        };
+        let (w, h) = (
+            (b.u8() % 40) as usize + 1,
+            (b.u8() % 40) as usize + (bad != 6) as usize,
+        );
+        let scratch_len = nv + (bad == 7) as usize;
+        let mut scratch = vec![ProjectedVertex::default(); scratch_len];
+        let Ok(frame) = Frame::new(&scene, options, w, h, &mut scratch) else {
+            return false;
+        };
+        // Mostly the whole frame or a valid band with buffers of the right size.
+        let (y0, y1, extra) = match b.u8() % 8 {
+            0 => (
+                (b.u8() % 41) as usize,
+                (b.u8() % 41) as usize,
+                (b.u8() % 2) as usize,
+            ),
+            1 | 2 => {
+                let y0 = b.u8() as usize % h.max(1);
+                (y0, (y0 + 1 + b.u8() as usize % 8).min(h), 0)
+            }
+            _ => (0, h, 0),
+        };
+        let n = y1.saturating_sub(y0) * w + extra;
+        if flags & 4 == 0 {
+            let mut c = vec![Rgb888::new(0, 0, 0); n];
+            let mut d = vec![0u32; n];
+            let _ = frame.render_band(y0..y1, &mut c, &mut d);
+        } else {
+            let mut c = vec![Rgb565::new(0, 0, 0); n];
+            let mut d = vec![0u32; n];
+            let _ = frame.render_band(y0..y1, &mut c, &mut d);
+        }
+        let mut hits = vec![0u8; n];
+        let _ = frame.count_coverage(y0..y1, &mut hits);
+        true
+    }
+
+    /// The OBJ parser on arbitrary text.
+    pub fn obj(data: &[u8]) {
+        if let Ok(text) = std::str::from_utf8(data) {
+            if let Ok(m) = fixshade::load::obj::parse_obj(text) {
+                let scene = fixshade::load::framed_scene(m);
+                if scene.validate().is_ok() {
+                    let _ = fixshade::CoreScene::from_desc(&scene);
+                }
+            }
+        }
+    }
+
+    /// The NPZ loader on arbitrary bytes (and the `.npy` parser on the same bytes).
+    pub fn npz(data: &[u8]) {
+        let _ = fixshade::load::npz::parse_npy(data);
+        if let Ok(scene) = fixshade::load::npz::load_npz(data) {
+            let _ = fixshade::CoreScene::from_desc(&scene);
+        }
+    }
+
+    /// The TOML scene loader on arbitrary text (the mesh it names is a fixed triangle).
+    pub fn toml(data: &[u8]) {
+        if let Ok(text) = std::str::from_utf8(data) {
+            let mesh = |_: &str| Ok("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".to_string());
+            if let Ok(scene) = fixshade::load::load_toml(text, &mesh) {
+                let _ = fixshade::CoreScene::from_desc(&scene);
+            }
+        }
+    }
+}

@@ -2,10 +2,10 @@
 //! image within a stated tolerance of the f32 reference.
 //!
 //! Tolerance (random scenes have slivers, near-ties on edges and grazing light, so it is looser
-//! than the course scene's): over pixels both images draw, mean error at most 1 level and at
-//! most 2% + 2 of them off by more than 16 (a highlight or the `N.L > 0` edge can fall on
-//! either side of a pixel); pixels only one image draws (a centre within rounding of an edge)
-//! at most 2% of the object pixels + 4.
+//! than the course scene's): of the pixels both images draw, at most 2% + 2 off by more than 16
+//! (a discontinuity, such as the `N.L > 0` edge or a depth tie, falling on either side of a
+//! pixel), and the others within a mean error of 1 level; pixels only one image draws (a
+//! centre within rounding of an edge) at most 2% of the object pixels + 4.
 
 use fixshade::{LightDesc, SceneDesc};
 use fixshade_core::{Components, Culling, Options, Shading};
@@ -67,9 +67,10 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
                 let d = (0..3)
                     .map(|k| (a.rgb[i][k] as i32 - b.rgb[i][k] as i32).unsigned_abs())
                     .collect::<Vec<_>>();
-                sum += d.iter().sum::<u32>() as u64;
                 if d.iter().any(|&e| e > 16) {
                     off16 += 1;
+                } else {
+                    sum += d.iter().sum::<u32>() as u64;
                 }
             }
             (false, false) => prop_assert_eq!(a.rgb[i], b.rgb[i], "background differs"),
@@ -77,12 +78,13 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
         }
     }
     let object = both + one;
-    let mean = if both == 0 {
+    let smooth = both - off16;
+    let mean = if smooth == 0 {
         0.0
     } else {
-        sum as f64 / (3 * both) as f64
+        sum as f64 / (3 * smooth) as f64
     };
-    prop_assert!(mean <= 1.0, "mean {mean} over {both} pixels");
+    prop_assert!(mean <= 1.0, "mean {mean} over {smooth} pixels");
     prop_assert!(
         off16 as f64 <= 0.02 * both as f64 + 2.0,
         "{off16} of {both} pixels off by > 16"

@@ -194,7 +194,7 @@ pub fn load_toml(
     mesh: &dyn Fn(&str) -> Result<String, SceneError>,
 ) -> Result<SceneDesc, SceneError> {
     let t: TomlScene = toml::from_str(text).map_err(|e| {
-        let msg = e.message().to_string();
+        let msg = e.message().split_whitespace().collect::<Vec<_>>().join(" ");
         let at = e
             .span()
             .map(|s| {

@@ -163,6 +163,15 @@ pub fn load_npz(bytes: &[u8]) -> Result<SceneDesc, SceneError> {
     let verts = need("verts")?;
     let colors = need("vertex_colors")?;
     let faces = need("face_indices")?;
+    for (key, a) in [("verts", &verts), ("face_indices", &faces)] {
+        if a.values.len() / 3 > crate::scene::MAX_VERTICES {
+            return err(format!(
+                "key '{key}': {} rows is too large: at most {} vertices and triangles",
+                a.values.len() / 3,
+                crate::scene::MAX_VERTICES
+            ));
+        }
+    }
     let positions = rows3(&verts, "verts")?;
     let colors = rows3(&colors, "vertex_colors")?;
     if !faces.integer {
@@ -299,9 +308,9 @@ fn fetch(zip: &mut zip::ZipArchive<Cursor<&[u8]>>, key: &str) -> Result<Option<A
         .map_err(|e| SceneError(format!("key '{key}': {e}")))
 }
 
-/// An `L x 3` array as rows (a single row of 3 is accepted as `1 x 3`).
+/// An `L x 3` array as rows.
 fn rows3(a: &Array, key: &str) -> Result<Vec<[f64; 3]>, SceneError> {
-    let ok = matches!(a.shape.as_slice(), [_, 3] | [3] | [0]);
+    let ok = matches!(a.shape.as_slice(), [_, 3]);
     if !ok {
         return err(format!("key '{key}': shape {:?}, N x 3 expected", a.shape));
     }

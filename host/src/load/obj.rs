@@ -8,7 +8,7 @@ use crate::scene::{err, SceneError};
 pub const DEFAULT_COLOR: [f64; 3] = [0.8, 0.8, 0.8];
 
 /// Most vertices or triangles accepted from one file (refused before they are stored).
-pub const MAX_ELEMENTS: usize = 1 << 26;
+pub const MAX_ELEMENTS: usize = crate::scene::MAX_VERTICES;
 
 /// A mesh read from OBJ text.
 #[derive(Clone, Debug, Default, PartialEq)]

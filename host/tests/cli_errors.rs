@@ -1,0 +1,497 @@
+//! Every malformed input ends with exit code 2, one line on stderr naming the file and the
+//! problem, and no output file.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fixshade-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs `fixshade render FILE -o OUT.png` and checks the failure; returns stderr.
+fn fails(file: &Path, expect: &[&str]) -> String {
+    let out = file.with_extension("out.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .arg("render")
+        .arg(file)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(2), "{}: {err}", file.display());
+    assert_eq!(err.lines().count(), 1, "one line expected: {err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("internal error"),
+        "{err}"
+    );
+    let name = file.file_name().unwrap().to_string_lossy().to_string();
+    assert!(err.contains(&name), "message does not name {name}: {err}");
+    for e in expect {
+        assert!(
+            err.to_lowercase().contains(&e.to_lowercase()),
+            "'{e}' not in: {err}"
+        );
+    }
+    assert!(!out.exists(), "output written despite the error");
+    let stray: Vec<_> = std::fs::read_dir(file.parent().unwrap())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(stray.is_empty(), "temporary output left behind");
+    err
+}
+
+fn write(d: &Path, name: &str, text: &str) -> PathBuf {
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const TRI: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+#[test]
+fn malformed_obj_files() {
+    let d = dir("obj");
+    for (name, text, expect) in [
+        ("short.obj", "v 1 2\n", vec!["line 1", "3 (x y z)"]),
+        (
+            "word.obj",
+            "v 0 0 0\nv 1 x 0\n",
+            vec!["line 2", "not a number"],
+        ),
+        ("nan.obj", "v 0 0 nan\n", vec!["line 1", "not finite"]),
+        ("inf.obj", "v 0 inf 0\n", vec!["not finite"]),
+        (
+            "zero.obj",
+            &format!("{TRI}f 0 1 2\n"),
+            vec!["line 4", "index 0"],
+        ),
+        ("neg.obj", &format!("{TRI}f -4 1 2\n"), vec!["line 4", "-4"]),
+        (
+            "past.obj",
+            &format!("{TRI}f 1 2 4\n"),
+            vec!["line 4", "past the last vertex"],
+        ),
+        ("two.obj", &format!("{TRI}f 1 2\n"), vec!["at least 3"]),
+        (
+            "float_index.obj",
+            &format!("{TRI}f 1 2 2.5\n"),
+            vec!["whole number"],
+        ),
+        (
+            "truncated.obj",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nv 0.5 0.",
+            vec!["line 5"],
+        ),
+        (
+            "colour.obj",
+            "v 0 0 0 1 nan 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            vec!["not finite"],
+        ),
+        (
+            "badcolour.obj",
+            "v 0 0 0 -1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            vec!["colour of vertex 0"],
+        ),
+    ] {
+        fails(&write(&d, name, text), &expect);
+    }
+    let mut f = std::fs::File::create(d.join("binary.obj")).unwrap();
+    f.write_all(&[0xff, 0xfe, 0x00, 0x41]).unwrap();
+    fails(&d.join("binary.obj"), &["UTF-8"]);
+}
+
+/// An archive's arrays, by key.
+type Arrays = Vec<(String, Vec<u8>)>;
+
+/// A `.npy` array as bytes.
+fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
+    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    while (h.len() + 11) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((h.len() as u16).to_le_bytes());
+    out.extend(h.as_bytes());
+    out.extend(data);
+    out
+}
+
+fn f8(v: &[f64]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+fn i8s(v: &[i64]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// The arrays of a valid one-triangle scene, by key.
+fn valid_npz() -> Arrays {
+    let s = |k: &str, d: Vec<u8>| (k.to_string(), d);
+    vec![
+        s(
+            "verts",
+            npy("<f8", "(3, 3)", &f8(&[0., 0., 0., 1., 0., 0., 0., 1., 0.])),
+        ),
+        s("vertex_colors", npy("<f8", "(3, 3)", &f8(&[0.5; 9]))),
+        s("face_indices", npy("<i8", "(1, 3)", &i8s(&[0, 1, 2]))),
+        s("cam_eye", npy("<f8", "(3,)", &f8(&[0., 0., 5.]))),
+        s("cam_up", npy("<f8", "(3,)", &f8(&[0., 1., 0.]))),
+        s("cam_lookat", npy("<f8", "(3,)", &f8(&[0., 0., 0.]))),
+        s("ka", npy("<f8", "()", &f8(&[0.1]))),
+        s("kd", npy("<f8", "()", &f8(&[0.8]))),
+        s("ks", npy("<f8", "()", &f8(&[1.0]))),
+        s("n", npy("<i8", "()", &i8s(&[1]))),
+        s("light_positions", npy("<f8", "(1, 3)", &f8(&[0., 5., 5.]))),
+        s(
+            "light_intensities",
+            npy("<f8", "(1, 3)", &f8(&[1., 1., 1.])),
+        ),
+        s("Ia", npy("<f8", "(3,)", &f8(&[0.2; 3]))),
+        s("M", npy("<i8", "()", &i8s(&[16]))),
+        s("N", npy("<i8", "()", &i8s(&[16]))),
+        s("W", npy("<i8", "()", &i8s(&[1]))),
+        s("H", npy("<i8", "()", &i8s(&[1]))),
+        s("bg_color", npy("<f8", "(3,)", &f8(&[1., 1., 1.]))),
+    ]
+}
+
+fn write_npz(path: &Path, arrays: &[(String, Vec<u8>)]) {
+    let f = std::fs::File::create(path).unwrap();
+    let mut z = zip::ZipWriter::new(f);
+    for (k, data) in arrays {
+        z.start_file(format!("{k}.npy"), zip::write::SimpleFileOptions::default())
+            .unwrap();
+        z.write_all(data).unwrap();
+    }
+    z.finish().unwrap();
+}
+
+fn with(key: &str, data: Vec<u8>) -> Arrays {
+    let mut v = valid_npz();
+    for e in &mut v {
+        if e.0 == key {
+            e.1 = data.clone();
+        }
+    }
+    v
+}
+
+#[test]
+fn the_valid_npz_renders() {
+    let d = dir("npz-ok");
+    write_npz(&d.join("ok.npz"), &valid_npz());
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args([
+            "render".as_ref(),
+            d.join("ok.npz").as_os_str(),
+            "-o".as_ref(),
+            d.join("ok.png").as_os_str(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(d.join("ok.png").exists());
+}
+
+#[test]
+fn malformed_npz_files() {
+    let d = dir("npz");
+    std::fs::write(d.join("text.npz"), "this is not a zip").unwrap();
+    fails(&d.join("text.npz"), &["not a valid .npz"]);
+    let cases: Vec<(&str, Arrays, Vec<&str>)> = vec![
+        (
+            "nokey.npz",
+            valid_npz()
+                .into_iter()
+                .filter(|e| e.0 != "cam_up")
+                .collect(),
+            vec!["missing key 'cam_up'"],
+        ),
+        (
+            "colshape.npz",
+            with("vertex_colors", npy("<f8", "(3, 2)", &f8(&[0.5; 6]))),
+            vec!["vertex_colors", "N x 3"],
+        ),
+        (
+            "faceshape.npz",
+            with("face_indices", npy("<i8", "(3,)", &i8s(&[0, 1, 2]))),
+            vec![],
+        ),
+        (
+            "facefloat.npz",
+            with("face_indices", npy("<f8", "(1, 3)", &f8(&[0., 1., 2.]))),
+            vec!["face_indices", "integer"],
+        ),
+        (
+            "faceidx.npz",
+            with("face_indices", npy("<i8", "(1, 3)", &i8s(&[0, 1, 3]))),
+            vec!["face_indices", "vertex 3"],
+        ),
+        (
+            "faceneg.npz",
+            with("face_indices", npy("<i8", "(1, 3)", &i8s(&[0, -1, 2]))),
+            vec!["face_indices", "-1"],
+        ),
+        (
+            "count.npz",
+            with("vertex_colors", npy("<f8", "(2, 3)", &f8(&[0.5; 6]))),
+            vec!["3 vertices but 2 vertex colours"],
+        ),
+        (
+            "nan.npz",
+            with(
+                "verts",
+                npy(
+                    "<f8",
+                    "(3, 3)",
+                    &f8(&[0., f64::NAN, 0., 1., 0., 0., 0., 1., 0.]),
+                ),
+            ),
+            vec!["vertex 0", "not finite"],
+        ),
+        (
+            "inflight.npz",
+            with(
+                "light_positions",
+                npy("<f8", "(1, 3)", &f8(&[0., f64::INFINITY, 5.])),
+            ),
+            vec!["light 0", "not finite"],
+        ),
+        (
+            "dtype.npz",
+            with("ka", npy("<c16", "()", &[0; 16])),
+            vec!["ka", "dtype"],
+        ),
+        (
+            "truncated.npz",
+            with("verts", npy("<f8", "(3, 3)", &f8(&[0.; 8]))),
+            vec!["verts", "bytes"],
+        ),
+        (
+            "mszero.npz",
+            with("M", npy("<i8", "()", &i8s(&[0]))),
+            vec!["'M'", "positive"],
+        ),
+        (
+            "msneg.npz",
+            with("N", npy("<i8", "()", &i8s(&[-5]))),
+            vec!["'N'", "positive"],
+        ),
+        (
+            "mshuge.npz",
+            with("N", npy("<i8", "()", &i8s(&[100_000]))),
+            vec!["'N'", "limit"],
+        ),
+        (
+            "msfrac.npz",
+            with("M", npy("<f8", "()", &f8(&[16.5]))),
+            vec!["'M'", "whole"],
+        ),
+        (
+            "focal.npz",
+            {
+                let mut v = valid_npz();
+                v.push(("focal".into(), npy("<f8", "()", &f8(&[0.0]))));
+                v
+            },
+            vec!["focal length", "positive"],
+        ),
+        (
+            "sensor.npz",
+            with("W", npy("<f8", "()", &f8(&[-15.0]))),
+            vec!["sensor width", "positive"],
+        ),
+        (
+            "eye.npz",
+            with("cam_lookat", npy("<f8", "(3,)", &f8(&[0., 0., 5.]))),
+            vec!["eye and lookat coincide"],
+        ),
+        (
+            "up.npz",
+            with("cam_up", npy("<f8", "(3,)", &f8(&[0., 0., 2.]))),
+            vec!["parallel"],
+        ),
+        (
+            "nfrac.npz",
+            with("n", npy("<f8", "()", &f8(&[2.5]))),
+            vec!["whole number"],
+        ),
+        (
+            "lights.npz",
+            with("light_intensities", npy("<f8", "(2, 3)", &f8(&[1.; 6]))),
+            vec!["1 light positions but 2 light intensities"],
+        ),
+        (
+            "badnpy.npz",
+            with("kd", b"garbage".to_vec()),
+            vec!["kd", "magic"],
+        ),
+    ];
+    for (name, arrays, expect) in cases {
+        write_npz(&d.join(name), &arrays);
+        fails(&d.join(name), &expect);
+    }
+}
+
+const SCENE: &str = r#"mesh = "m.obj"
+[camera]
+eye = [0.0, 0.0, 5.0]
+lookat = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+focal = 1.0
+sensor = [1.0, 1.0]
+[image]
+width = 16
+height = 16
+[material]
+ka = 0.1
+kd = 0.8
+ks = 1.0
+n = 1
+ambient = [0.2, 0.2, 0.2]
+[[light]]
+position = [0.0, 5.0, 5.0]
+intensity = [1.0, 1.0, 1.0]
+"#;
+
+#[test]
+fn malformed_toml_files() {
+    let d = dir("toml");
+    write(&d, "m.obj", &format!("{TRI}f 1 2 3\n"));
+    let ok = write(&d, "ok.toml", SCENE);
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args([
+            "render".as_ref(),
+            ok.as_os_str(),
+            "-o".as_ref(),
+            d.join("ok.png").as_os_str(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (name, text, expect) in [
+        (
+            "unknown.toml",
+            SCENE.replace("ka = 0.1", "ka = 0.1\nshine = 3"),
+            vec!["unknown field `shine`"],
+        ),
+        (
+            "missing.toml",
+            SCENE.replace("focal = 1.0\n", ""),
+            vec!["missing field `focal`"],
+        ),
+        (
+            "type.toml",
+            SCENE.replace("width = 16", "width = \"wide\""),
+            vec!["invalid type"],
+        ),
+        (
+            "nomesh.toml",
+            SCENE.replace("m.obj", "absent.obj"),
+            vec!["absent.obj", "no such file"],
+        ),
+        (
+            "nan.toml",
+            SCENE.replace("kd = 0.8", "kd = nan"),
+            vec!["kd"],
+        ),
+        (
+            "inf.toml",
+            SCENE.replace("eye = [0.0, 0.0, 5.0]", "eye = [0.0, inf, 5.0]"),
+            vec!["camera eye", "not finite"],
+        ),
+        (
+            "size0.toml",
+            SCENE.replace("width = 16", "width = 0"),
+            vec!["width 0"],
+        ),
+        (
+            "sizeneg.toml",
+            SCENE.replace("height = 16", "height = -3"),
+            vec!["height -3"],
+        ),
+        (
+            "sizebig.toml",
+            SCENE.replace("width = 16", "width = 1000000000"),
+            vec!["width 1000000000", "8192"],
+        ),
+        (
+            "focal.toml",
+            SCENE.replace("focal = 1.0", "focal = -1.0"),
+            vec!["focal length"],
+        ),
+        (
+            "sensor.toml",
+            SCENE.replace("sensor = [1.0, 1.0]", "sensor = [1.0, 0.0]"),
+            vec!["sensor height"],
+        ),
+        (
+            "eye.toml",
+            SCENE.replace("lookat = [0.0, 0.0, 0.0]", "lookat = [0.0, 0.0, 5.0]"),
+            vec!["coincide"],
+        ),
+        (
+            "up.toml",
+            SCENE.replace("up = [0.0, 1.0, 0.0]", "up = [0.0, 0.0, -1.0]"),
+            vec!["parallel"],
+        ),
+        (
+            "lights.toml",
+            SCENE.to_string()
+                + &"[[light]]\nposition = [0.0, 1.0, 0.0]\nintensity = [1.0, 1.0, 1.0]\n".repeat(4),
+            vec!["5 lights", "at most 4"],
+        ),
+        (
+            "syntax.toml",
+            SCENE.replace("[camera]", "[camera"),
+            vec!["line"],
+        ),
+    ] {
+        fails(&write(&d, name, &text), &expect);
+    }
+    write(&d, "badmesh.obj", "v 0 0\n");
+    fails(
+        &write(&d, "badmesh.toml", &SCENE.replace("m.obj", "badmesh.obj")),
+        &["badmesh.obj", "line 1"],
+    );
+}
+
+#[test]
+fn other_bad_invocations() {
+    let d = dir("misc");
+    fails(&d.join("missing.npz"), &["no such file"]);
+    fails(&write(&d, "scene.txt", "hello"), &["unknown scene type"]);
+    std::fs::create_dir_all(d.join("folder.obj")).unwrap();
+    fails(&d.join("folder.obj"), &["not a regular file"]);
+    // An unknown light component and an output into a missing directory.
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args(["render", "--light", "glow"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("glow"));
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args([
+            "render".as_ref(),
+            "-o".as_ref(),
+            d.join("no/such/dir/x.png").as_os_str(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("x.png") && err.lines().count() == 1, "{err}");
+    // Unknown flags are usage errors, also code 2.
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args(["render", "--bogus"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
