@@ -41,6 +41,18 @@ const RSQRT_SEED: [u32; 192] = {
 /// 1..=u64::MAX. Returns `None` for `s == 0`.
 #[inline]
 pub fn rsqrt(s: u64) -> Option<(u32, u32)> {
+    rsqrt_steps::<2>(s)
+}
+
+/// [`rsqrt`] with one Newton step: relative error below 2^-15 (measured 2.3e-5), enough
+/// for unit vectors in Q1.15, at about two thirds of the cost.
+#[inline]
+pub fn rsqrt_fast(s: u64) -> Option<(u32, u32)> {
+    rsqrt_steps::<1>(s)
+}
+
+#[inline]
+fn rsqrt_steps<const STEPS: u32>(s: u64) -> Option<(u32, u32)> {
     if s == 0 {
         return None;
     }
@@ -51,7 +63,7 @@ pub fn rsqrt(s: u64) -> Option<(u32, u32)> {
     let k = ((m >> 56) - 64) as usize; // top 8 bits in [64, 256)
     let mut y = RSQRT_SEED[k] as u64; // Q1.30, in (2^30, 2^31]
     let mut step = 0;
-    while step < 2 {
+    while step < STEPS {
         // y2 = y^2 in Q2.30 (y <= 2^31 + small: y^2 <= 2^62 + ..., fits u64).
         let y2 = (y * y) >> 30;
         // t = x y^2 in Q.30, about 2^30 (x < 2^30, y2 <= 2^32 + small: product < 2^63).
@@ -71,14 +83,14 @@ pub const UNIT15: i32 = 1 << 15;
 /// Normalizes `v` to a unit vector in Q1.15 (components in [-2^15, 2^15]). Any `i32` components
 /// are accepted (their squares sum below 2^64). Returns `None` for the zero vector.
 ///
-/// Worst error over the tests' sweep: 1 unit of 2^-15 per component (the rounding of the last
-/// step; [`rsqrt`] adds below 2^-28).
+/// Worst error over the tests' sweep: 1.22 units of 2^-15 per component (the rounding of the
+/// last step plus [`rsqrt_fast`]'s 2^-15.4; bound checked: 1.5).
 #[inline]
 pub fn normalize_q15(v: [i32; 3]) -> Option<[i32; 3]> {
     let s = (v[0] as i64 * v[0] as i64) as u64
         + (v[1] as i64 * v[1] as i64) as u64
         + (v[2] as i64 * v[2] as i64) as u64;
-    let (y, e) = rsqrt(s)?;
+    let (y, e) = rsqrt_fast(s)?;
     // v_i * y * 2^-e is the unit component; in Q1.15 that is (v_i * y) >> (e - 15).
     // |v_i| <= 2^31 and y <= 2^31 + small, so the product is below 2^63. e - 15 is in 16..=47.
     let sh = e - 15;
@@ -221,6 +233,20 @@ mod tests {
     }
 
     #[test]
+    fn rsqrt_fast_sweep_worst_error() {
+        let mut worst = 0.0f64;
+        let mut s: u64 = 1;
+        while s < u64::MAX / 2 {
+            let (y, e) = rsqrt_fast(s).unwrap();
+            let got = y as f64 * 2f64.powi(-(e as i32));
+            worst = worst.max(rel(got, 1.0 / (s as f64).sqrt()));
+            s = s.saturating_add(s / 7919 + 1);
+        }
+        std::println!("rsqrt_fast worst relative error {worst:e}");
+        assert!(worst < 2f64.powi(-15), "worst {worst:e}");
+    }
+
+    #[test]
     fn normalize_q15_sweep() {
         let mut worst = 0.0f64;
         let mut seed = 0x1234_5678_9abc_def0u64;
@@ -254,7 +280,7 @@ mod tests {
             assert!(u.iter().all(|c| c.abs() <= UNIT15));
         }
         std::println!("normalize_q15 worst error {worst} units of 2^-15");
-        assert!(worst <= 1.0, "worst {worst}");
+        assert!(worst <= 1.5, "worst {worst}");
         assert!(normalize_q15([0, 0, 0]).is_none());
     }
 

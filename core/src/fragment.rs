@@ -55,8 +55,13 @@ pub(crate) fn phong(acc: &[i64; 7], ray: [i64; 2], scale: Scale, model: &LightMo
     let color = divide(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
     let exp = scale.depth_exp;
     const ONE: i64 = 1 << RAY_FRACTION;
-    // |X|, |Y| < 2^48 (guard band): fit to 31 bits, keeping the direction.
-    let v = normalize_q15(fit_i32([-ray[0], -ray[1], -ONE])).unwrap_or([0; 3]);
+    // |X|, |Y| < 2^48 (guard band): fit to 31 bits, keeping the direction. Only the specular
+    // term needs it.
+    let v = if model.has_specular() {
+        normalize_q15(fit_i32([-ray[0], -ray[1], -ONE])).unwrap_or([0; 3])
+    } else {
+        [0; 3]
+    };
     // d = 2^30 2^exp / z, at most 2^30 (plus rounding) and positive at a drawn pixel.
     let d = (acc[0] >> PLANE_FRACTION).max(1);
     let mut l = [[0; 3]; MAX_LIGHTS];

@@ -85,6 +85,12 @@ impl LightModel {
         }
     }
 
+    /// Whether the specular term is drawn (and the direction to the eye needed).
+    #[inline]
+    pub fn has_specular(&self) -> bool {
+        self.ks > 0
+    }
+
     /// `I` per channel in Q16, clamped to [0, 1], at a point with unit normal `n`, unit
     /// direction `v` to the eye, unit directions `l[k]` to each light and colour `color`
     /// (`U4F12` bits). A zero `n` or a zero `l[k]` (a light at the point) gives no diffuse or

@@ -484,7 +484,8 @@ impl Fragment<7> for Phong<'_> {
 /// 25 bits that follow the leading one. Never 0, the empty pixel's key.
 #[inline]
 pub(crate) fn depth_key(acc: i64, p: u32) -> u32 {
-    let x = acc.max(1) as u64;
+    // Positive at a drawn pixel; `| 1` keeps it nonzero for the bit count whatever the rounding.
+    let x = acc as u64 | 1;
     let lz = x.leading_zeros(); // >= 9
     let mantissa = ((x << lz) >> 38) as u32 & ((1 << 25) - 1);
     let exponent = (63 - lz) + 31 - p; // (0..=54) + 31 - (0..=30): 1..=85
