@@ -1,7 +1,7 @@
 //! The pipeline: vertex stage once per frame, then per triangle clip, project, fill and shade,
 //! into a caller's colour and depth buffers, for a whole frame or a band of rows.
 
-use crate::camera::{Camera, Projection};
+use crate::camera::{Camera, Projection, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION};
 use crate::fixmath::bit_length;
 use crate::fragment;
@@ -41,6 +41,19 @@ pub struct Scene<'a, I: VertexIndex> {
     pub background: Rgb888,
 }
 
+/// Where a frame's vertex-stage results live.
+#[derive(Debug)]
+enum Vertices<'a> {
+    /// One [`ProjectedVertex`] per mesh vertex, computed once per frame.
+    Cached(&'a [ProjectedVertex]),
+    /// One byte per vertex: its screen row group (row `>> shift`, 0..=254) or 255 when it needs
+    /// clipping; corners are transformed again by each band that reaches them.
+    Rows { rows: &'a [u8], shift: u32 },
+}
+
+/// Row-group byte of a vertex that needs clipping (or lies beyond the last group).
+const ROW_UNKNOWN: u8 = 255;
+
 /// One frame of a scene at one image size: the vertex stage's output, ready to fill any band
 /// of rows. Borrowing the scratch for its lifetime keeps it valid.
 #[derive(Debug)]
@@ -49,7 +62,7 @@ pub struct Frame<'a, I: VertexIndex> {
     options: Options,
     projection: Projection,
     model: LightModel,
-    vertices: &'a [ProjectedVertex],
+    vertices: Vertices<'a>,
     /// Front-to-back drawing order (see [`Frame::new_sorted`]); empty for mesh order.
     order: &'a [u64],
 }
@@ -81,7 +94,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             // Nearest corner's camera depth, offset to unsigned (|z| < 2^30), above the index.
             let z = t
                 .iter()
-                .map(|i| frame.vertices[i.index()].cam[2])
+                .map(|i| frame.vertex(i.index()).cam[2])
                 .min()
                 .unwrap_or(0);
             *slot = ((z as i64 + (1 << 31)) as u64) << 32 | k as u64;
@@ -100,6 +113,67 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         height: usize,
         scratch: &'a mut [ProjectedVertex],
     ) -> Result<Self, Error> {
+        let mut frame = Frame::check(
+            scene,
+            options,
+            width,
+            height,
+            scratch.len(),
+            BufferKind::Vertices,
+        )?;
+        for (k, out) in scratch.iter_mut().enumerate() {
+            *out = frame.vertex_stage(k);
+        }
+        frame.vertices = Vertices::Cached(scratch);
+        Ok(frame)
+    }
+
+    /// For small RAM: keeps one byte per vertex in `rows` (its screen row group) instead of a
+    /// [`ProjectedVertex`] (36 bytes), and transforms the corners of each triangle that reaches
+    /// a band again in that band. Same pixels as [`Frame::new`]; more work per band.
+    pub fn new_streaming(
+        scene: &'a Scene<'a, I>,
+        options: Options,
+        width: usize,
+        height: usize,
+        rows: &'a mut [u8],
+    ) -> Result<Self, Error> {
+        let mut frame = Frame::check(
+            scene,
+            options,
+            width,
+            height,
+            rows.len(),
+            BufferKind::Vertices,
+        )?;
+        // Groups of 2^shift rows so that every row group fits 0..=254.
+        let mut shift = 0;
+        while (height >> shift) > 254 {
+            shift += 1;
+        }
+        for (k, out) in rows.iter_mut().enumerate() {
+            let v = project_vertex(&scene.camera, &frame.projection, scene.mesh.positions()[k]);
+            *out = if v.outcode != 0 {
+                ROW_UNKNOWN
+            } else {
+                // Screen y below 2^27 in magnitude; clamp to the image's groups.
+                let row = (v.screen[1] >> SUBPIXEL_BITS).clamp(0, height as i32 - 1);
+                (row >> shift) as u8
+            };
+        }
+        frame.vertices = Vertices::Rows { rows, shift };
+        Ok(frame)
+    }
+
+    /// The checks every constructor makes, and a frame with no vertices yet.
+    fn check(
+        scene: &'a Scene<'a, I>,
+        options: Options,
+        width: usize,
+        height: usize,
+        scratch_len: usize,
+        buffer: BufferKind,
+    ) -> Result<Self, Error> {
         let projection = Projection::new(&scene.lens, width, height)?;
         if scene.lights.len() > MAX_LIGHTS {
             return Err(Error::TooManyLights {
@@ -114,38 +188,76 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 return Err(Error::LightOutOfRange { light });
             }
         }
-        let mesh = &scene.mesh;
-        if scratch.len() != mesh.positions().len() {
+        let n = scene.mesh.positions().len();
+        if scratch_len != n {
             return Err(Error::BufferSize {
-                buffer: BufferKind::Vertices,
-                expected: mesh.positions().len(),
-                actual: scratch.len(),
+                buffer,
+                expected: n,
+                actual: scratch_len,
             });
         }
-        let camera = &scene.camera;
-        let model = LightModel::new(&scene.material, scene.lights, options.components, camera);
-        for (k, out) in scratch.iter_mut().enumerate() {
-            let p = mesh.positions()[k];
-            *out = project_vertex(camera, &projection, p);
-            out.shade = match options.shading {
-                Shading::Gouraud => light_vertex(
-                    &model,
-                    camera.eye(),
-                    p,
-                    &mesh.normals()[k],
-                    &mesh.colors()[k],
-                ),
-                Shading::Phong => camera.rotate_q14(mesh.normals()[k].map(|c| c.to_bits() as i32)),
-            };
-        }
+        let model = LightModel::new(
+            &scene.material,
+            scene.lights,
+            options.components,
+            &scene.camera,
+        );
         Ok(Frame {
             scene,
             options,
             projection,
             model,
-            vertices: scratch,
+            vertices: Vertices::Cached(&[]),
             order: &[],
         })
+    }
+
+    /// The vertex stage for vertex `k`: transform, project, and its shading attribute.
+    fn vertex_stage(&self, k: usize) -> ProjectedVertex {
+        let mesh = &self.scene.mesh;
+        let camera = &self.scene.camera;
+        let p = mesh.positions()[k];
+        let mut out = project_vertex(camera, &self.projection, p);
+        out.shade = match self.options.shading {
+            Shading::Gouraud => light_vertex(
+                &self.model,
+                camera.eye(),
+                p,
+                &mesh.normals()[k],
+                &mesh.colors()[k],
+            ),
+            Shading::Phong => camera.rotate_q14(mesh.normals()[k].map(|c| c.to_bits() as i32)),
+        };
+        out
+    }
+
+    /// Vertex `k` after the vertex stage, from the cache or computed now.
+    #[inline]
+    fn vertex(&self, k: usize) -> ProjectedVertex {
+        match self.vertices {
+            Vertices::Cached(v) => v[k],
+            Vertices::Rows { .. } => self.vertex_stage(k),
+        }
+    }
+
+    /// Whether a triangle can reach rows `band`, from the row groups alone (streaming frames).
+    #[inline]
+    fn may_reach(&self, idx: [usize; 3], band: &Range<i64>) -> bool {
+        match self.vertices {
+            Vertices::Cached(_) => true,
+            Vertices::Rows { rows, shift } => {
+                let r = idx.map(|i| rows[i]);
+                if r.contains(&ROW_UNKNOWN) {
+                    return true;
+                }
+                let (lo, hi) = (
+                    r[0].min(r[1]).min(r[2]) as i64,
+                    r[0].max(r[1]).max(r[2]) as i64,
+                );
+                // Rows lo << shift up to (hi + 1) << shift (exclusive), one more for rounding.
+                (lo << shift) <= band.end && ((hi + 1) << shift) + 1 >= band.start
+            }
+        }
     }
 
     /// Image width in pixels.
@@ -279,7 +391,10 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             };
             let tri = &triangles[t];
             let idx = [tri[0].index(), tri[1].index(), tri[2].index()];
-            let pv = idx.map(|i| &self.vertices[i]);
+            if !self.may_reach(idx, &band) {
+                continue;
+            }
+            let pv = idx.map(|i| self.vertex(i));
             if pv[0].outcode & pv[1].outcode & pv[2].outcode != 0 {
                 continue; // wholly outside one plane
             }
@@ -294,7 +409,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     continue;
                 }
             }
-            let corner = attrs.corners(self, idx);
+            let corner = attrs.corners(self, idx, &pv);
             let mut poly: Polygon<K> = Polygon::new();
             for k in 0..3 {
                 let _ = poly.push(ClipVertex {
@@ -494,15 +609,25 @@ pub(crate) fn depth_key(acc: i64, p: u32) -> u32 {
 
 /// Per-corner attributes of a triangle, before clipping (each below 2^16 in magnitude).
 trait Attributes<const K: usize> {
-    fn corners<I: VertexIndex>(&self, frame: &Frame<'_, I>, idx: [usize; 3]) -> [[i32; K]; 3];
+    fn corners<I: VertexIndex>(
+        &self,
+        frame: &Frame<'_, I>,
+        idx: [usize; 3],
+        pv: &[ProjectedVertex; 3],
+    ) -> [[i32; K]; 3];
 }
 
 /// Gouraud: the lit colour (Q16, at most 2^16).
 struct GouraudAttrs;
 impl Attributes<3> for GouraudAttrs {
     #[inline]
-    fn corners<I: VertexIndex>(&self, frame: &Frame<'_, I>, idx: [usize; 3]) -> [[i32; 3]; 3] {
-        idx.map(|i| frame.vertices[i].shade)
+    fn corners<I: VertexIndex>(
+        &self,
+        _: &Frame<'_, I>,
+        _: [usize; 3],
+        pv: &[ProjectedVertex; 3],
+    ) -> [[i32; 3]; 3] {
+        [pv[0].shade, pv[1].shade, pv[2].shade]
     }
 }
 
@@ -513,10 +638,16 @@ impl Attributes<3> for GouraudAttrs {
 struct PhongAttrs;
 impl Attributes<6> for PhongAttrs {
     #[inline]
-    fn corners<I: VertexIndex>(&self, frame: &Frame<'_, I>, idx: [usize; 3]) -> [[i32; 6]; 3] {
+    fn corners<I: VertexIndex>(
+        &self,
+        frame: &Frame<'_, I>,
+        idx: [usize; 3],
+        pv: &[ProjectedVertex; 3],
+    ) -> [[i32; 6]; 3] {
         let colors = frame.scene.mesh.colors();
-        idx.map(|i| {
-            let n = frame.vertices[i].shade;
+        [0, 1, 2].map(|k| {
+            let i = idx[k];
+            let n = pv[k].shade;
             let c = colors[i].map(|c| c.to_bits() as i32);
             [n[0], n[1], n[2], c[0], c[1], c[2]]
         })

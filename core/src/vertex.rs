@@ -22,6 +22,16 @@ pub struct ProjectedVertex {
     pub(crate) shade: [i32; 3],
 }
 
+impl ProjectedVertex {
+    /// A zeroed entry, for initializing scratch in `static`s.
+    pub const ZERO: ProjectedVertex = ProjectedVertex {
+        cam: [0; 3],
+        screen: [0; 2],
+        outcode: 0,
+        shade: [0; 3],
+    };
+}
+
 /// Shifts a 64-bit vector right (the same amount for every component) until it fits in 31 bits.
 /// Directions are kept; magnitudes lose only low bits.
 #[inline]

@@ -53,15 +53,12 @@ impl CoreScene {
             .fold(0.0f64, |m, c| m.max(c.abs()));
         let e = grid_exponent(max);
         let s = 2f64.powi(e);
-        let to_grid =
-            |c: f64| -> i32 { (c * s).round().clamp(-(MAX_COORD as f64), MAX_COORD as f64) as i32 };
-        let positions: Vec<Position> = d.positions.iter().map(|p| p.map(to_grid)).collect();
-        let eye = d.eye.map(to_grid);
-        // Only the direction of lookat - eye and of up matter: scale each to full range.
-        let dir = [0, 1, 2].map(|k| (d.lookat[k] - d.eye[k]) * s);
-        let target = scale_to(dir, (1u64 << 29) as f64).map(|v| v.round() as i64);
-        let target = [0, 1, 2].map(|k| (eye[k] as i64 + target[k]) as i32);
-        let up = scale_to(d.up, (1u64 << 30) as f64).map(|v| v.round() as i32);
+        let positions: Vec<Position> = d
+            .positions
+            .iter()
+            .map(|p| p.map(|c| to_grid(c, s)))
+            .collect();
+        let (eye, target, up) = camera_vectors(d, e);
         let camera = Camera::look_at(eye, target, up, DEFAULT_NEAR)
             .map_err(|e| SceneError(format!("camera: {e}")))?;
         let lens_max = d.focal.max(d.sensor[0]).max(d.sensor[1]);
@@ -148,6 +145,23 @@ impl CoreScene {
             background: self.background,
         })
     }
+}
+
+/// A coordinate on the grid `2^e`, rounded and clamped to ±`MAX_COORD`.
+fn to_grid(c: f64, s: f64) -> i32 {
+    (c * s).round().clamp(-(MAX_COORD as f64), MAX_COORD as f64) as i32
+}
+
+/// The camera's integer inputs on grid `2^e`: the eye, a target along the view direction at
+/// full range (only the direction of `lookat - eye` matters) and `up` scaled to full range.
+pub fn camera_vectors(d: &SceneDesc, e: i32) -> ([i32; 3], [i32; 3], [i32; 3]) {
+    let s = 2f64.powi(e);
+    let eye = d.eye.map(|c| to_grid(c, s));
+    let dir = [0, 1, 2].map(|k| (d.lookat[k] - d.eye[k]) * s);
+    let step = scale_to(dir, (1u64 << 29) as f64).map(|v| v.round() as i64);
+    let target = [0, 1, 2].map(|k| (eye[k] as i64 + step[k]) as i32);
+    let up = scale_to(d.up, (1u64 << 30) as f64).map(|v| v.round() as i32);
+    (eye, target, up)
 }
 
 /// The largest `e` with `max * 2^e <= 2^28` (0 for an empty or all-zero scene), within ±1000.

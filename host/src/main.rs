@@ -84,6 +84,37 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Write a scene as a no_std Rust module of core-typed static data, for firmware.
+    Bake {
+        /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
+        scene: Option<PathBuf>,
+        /// Output .rs file.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Image width (default: the scene's).
+        #[arg(long)]
+        width: Option<usize>,
+        /// Image height (default: the scene's).
+        #[arg(long)]
+        height: Option<usize>,
+        /// Precision configuration (only `default` exists so far).
+        #[arg(long, default_value = "default")]
+        precision: String,
+    },
+    /// What a scene needs: counts, bounds, fixed-point scaling, flash and RAM.
+    Info {
+        /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
+        scene: Option<PathBuf>,
+        /// Image width (default: the scene's).
+        #[arg(long)]
+        width: Option<usize>,
+        /// Image height (default: the scene's).
+        #[arg(long)]
+        height: Option<usize>,
+        /// Rows per band for the band figures.
+        #[arg(long, default_value_t = 8)]
+        band: usize,
+    },
     /// Compare the core's image with the f32 reference's, per shader and light component.
     Compare {
         /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
@@ -233,6 +264,40 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             }
             Ok(())
         }
+        Command::Bake {
+            scene,
+            output,
+            width,
+            height,
+            precision,
+        } => {
+            if precision != "default" {
+                return Err(SceneError(format!(
+                    "--precision {precision}: unknown configuration (default)"
+                )));
+            }
+            let mut desc = load(scene.as_ref())?;
+            resize(&mut desc, width, height)?;
+            let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()))?;
+            write_atomic(&output, text.as_bytes())?;
+            println!(
+                "baked {} to {}",
+                scene_name(scene.as_ref()),
+                output.display()
+            );
+            Ok(())
+        }
+        Command::Info {
+            scene,
+            width,
+            height,
+            band,
+        } => {
+            let mut desc = load(scene.as_ref())?;
+            resize(&mut desc, width, height)?;
+            print!("{}", fixshade::bake::info(&desc, band)?);
+            Ok(())
+        }
         Command::Bench {
             scene,
             shader,
@@ -349,6 +414,34 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             Ok(())
         }
     }
+}
+
+/// Overrides the image size, checked like a scene's own.
+fn resize(
+    desc: &mut SceneDesc,
+    width: Option<usize>,
+    height: Option<usize>,
+) -> Result<(), SceneError> {
+    if let Some(w) = width {
+        desc.image[0] = w;
+    }
+    if let Some(h) = height {
+        desc.image[1] = h;
+    }
+    desc.validate()
+}
+
+/// Writes a file through a temporary beside it, so a failure leaves no partial file.
+fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), SceneError> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| SceneError(format!("{}: not a file path", path.display())))?;
+    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
+    let res = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
+    if res.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    res.map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))
 }
 
 fn stats_json(shader: &str, light: &str, s: &ErrorStats) -> serde_json::Value {

@@ -133,3 +133,46 @@ fn bands_drive_a_draw_target() {
     assert_eq!(display.draws, 8);
     assert!(display.pixels == full);
 }
+
+/// Streaming frames (one byte per vertex, corners transformed again per band) give the cached
+/// frame's pixels exactly, band by band, including images taller than 254 rows (row groups).
+#[test]
+fn streaming_frames_match_cached_frames() {
+    let mut scenes = vec![fixshade::load::default_scene().unwrap()];
+    if let Some(s) = course_scene() {
+        scenes.push(s);
+    }
+    for (k, mut scene) in scenes.into_iter().enumerate() {
+        scene.image = if k == 0 { [120, 300] } else { [240, 240] };
+        let core = fixshade::CoreScene::from_desc(&scene).unwrap();
+        let s = core.scene().unwrap();
+        let (w, h) = (core.width, core.height);
+        for shading in SHADERS {
+            let o = opts(shading, fixshade_core::Components::ALL);
+            let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
+            let cached = Frame::new(&s, o, w, h, &mut scratch).unwrap();
+            let mut full = vec![Rgb565::new(0, 0, 0); w * h];
+            let mut depth = vec![0u32; w * h];
+            cached.render(&mut full, &mut depth).unwrap();
+            let mut rows = vec![0u8; core.positions.len()];
+            let streaming = Frame::new_streaming(&s, o, w, h, &mut rows).unwrap();
+            for band in [1usize, 8, 37] {
+                let mut c = vec![Rgb565::new(0, 0, 0); w * band];
+                let mut d = vec![0u32; w * band];
+                let mut y = 0;
+                while y < h {
+                    let end = (y + band).min(h);
+                    let n = (end - y) * w;
+                    streaming
+                        .render_band(y..end, &mut c[..n], &mut d[..n])
+                        .unwrap();
+                    assert!(
+                        c[..n] == full[y * w..end * w],
+                        "{shading:?} band {band} rows {y}..{end}"
+                    );
+                    y = end;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,6 @@
+/* QEMU mps2-an385 (Cortex-M3): 4 MiB code at 0, 4 MiB RAM at 0x20000000. */
+MEMORY
+{
+  FLASH : ORIGIN = 0x00000000, LENGTH = 4M
+  RAM   : ORIGIN = 0x20000000, LENGTH = 4M
+}

@@ -1,0 +1,164 @@
+//! Renders the baked scene once with the configuration chosen at build time
+//! (`FIXSHADE_CONFIG` = `SHADER,MODE`, MODE `full` or `band:K`), between the two probe functions
+//! that the QEMU instruction-count plugin brackets, then prints
+//! `firmware <cpu> <shader> <W>x<H> <full|band:K> hash=<FNV-1a 64 of the RGB565 frame>`.
+#![no_std]
+#![no_main]
+
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hprintln};
+use fixshade_core::{Components, Culling, Frame, Options, Rgb565, Shading};
+use panic_semihosting as _;
+
+#[allow(dead_code)]
+mod scene {
+    include!(concat!(env!("OUT_DIR"), "/scene.rs"));
+}
+
+const CONFIG: &str = env!("FIXSHADE_CONFIG");
+const W: usize = scene::WIDTH;
+const H: usize = scene::HEIGHT;
+
+/// Marks the start of the counted work (never inlined; a distinct body from `probe_stop`).
+#[no_mangle]
+#[inline(never)]
+pub extern "C" fn probe_start() {
+    cortex_m::asm::nop();
+}
+
+/// Marks the end of the counted work.
+#[no_mangle]
+#[inline(never)]
+pub extern "C" fn probe_stop() {
+    cortex_m::asm::nop();
+    cortex_m::asm::nop();
+}
+
+/// FNV-1a 64 over RGB565 pixels as little-endian bytes.
+fn fnv(mut h: u64, pixels: &[Rgb565]) -> u64 {
+    use fixshade_core::RgbColor;
+    for p in pixels {
+        let v = ((p.r() as u16) << 11) | ((p.g() as u16) << 5) | p.b() as u16;
+        for b in v.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+#[cfg(not(feature = "m0"))]
+mod store {
+    // Full frames on the mps2 boards (4 MiB RAM): buffers as statics, no heap.
+    use super::*;
+    use core::cell::RefCell;
+    use cortex_m::interrupt::Mutex;
+    pub static COLORS: Mutex<RefCell<[Rgb565; W * H]>> =
+        Mutex::new(RefCell::new([Rgb565::new(0, 0, 0); W * H]));
+    pub static DEPTH: Mutex<RefCell<[u32; W * H]>> = Mutex::new(RefCell::new([0; W * H]));
+}
+
+#[entry]
+fn main() -> ! {
+    let (shader, mode) = CONFIG.split_once(',').unwrap_or((CONFIG, "full"));
+    let options = Options {
+        shading: if shader == "gouraud" {
+            Shading::Gouraud
+        } else {
+            Shading::Phong
+        },
+        components: Components::ALL,
+        culling: Culling::None,
+    };
+    let cpu = if cfg!(feature = "m0") {
+        "cortex-m0"
+    } else {
+        "cortex-m3"
+    };
+    let scene = match scene::scene() {
+        Ok(s) => s,
+        Err(e) => {
+            hprintln!("firmware error: {}", e);
+            debug::exit(debug::EXIT_FAILURE);
+            loop {}
+        }
+    };
+    let hash = if let Some(k) = mode.strip_prefix("band:") {
+        let k: usize = k.parse().unwrap_or(4);
+        band_frame(&scene, options, k)
+    } else {
+        full_frame(&scene, options)
+    };
+    match hash {
+        Ok(h) => hprintln!(
+            "firmware {} {} {}x{} {} hash={:016x}",
+            cpu,
+            shader,
+            W,
+            H,
+            mode,
+            h
+        ),
+        Err(e) => hprintln!("firmware error: {}", e),
+    }
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {}
+}
+
+/// Band rendering with one byte per vertex of scratch (streaming frame): for small RAM.
+fn band_frame(
+    scene: &fixshade_core::Scene<'static, scene::Index>,
+    options: Options,
+    k: usize,
+) -> Result<u64, fixshade_core::Error> {
+    const MAX_BAND: usize = 4;
+    let k = k.clamp(1, MAX_BAND);
+    let mut rows = [0u8; scene::VERTICES];
+    let mut colors = [Rgb565::new(0, 0, 0); W * MAX_BAND];
+    let mut depth = [0u32; W * MAX_BAND];
+    let mut hash = FNV_OFFSET;
+    probe_start();
+    let frame = Frame::new_streaming(scene, options, W, H, &mut rows)?;
+    let mut y = 0;
+    while y < H {
+        let end = (y + k).min(H);
+        let n = (end - y) * W;
+        frame.render_band(y..end, &mut colors[..n], &mut depth[..n])?;
+        hash = fnv(hash, &colors[..n]);
+        y = end;
+    }
+    probe_stop();
+    Ok(hash)
+}
+
+#[cfg(not(feature = "m0"))]
+fn full_frame(
+    scene: &fixshade_core::Scene<'static, scene::Index>,
+    options: Options,
+) -> Result<u64, fixshade_core::Error> {
+    use core::cell::RefCell;
+    use cortex_m::interrupt::Mutex;
+    static SCRATCH: Mutex<RefCell<[fixshade_core::ProjectedVertex; scene::VERTICES]>> = Mutex::new(
+        RefCell::new([fixshade_core::ProjectedVertex::ZERO; scene::VERTICES]),
+    );
+    cortex_m::interrupt::free(|cs| {
+        let mut colors = store::COLORS.borrow(cs).borrow_mut();
+        let mut depth = store::DEPTH.borrow(cs).borrow_mut();
+        let mut scratch = SCRATCH.borrow(cs).borrow_mut();
+        probe_start();
+        let frame = Frame::new(scene, options, W, H, &mut scratch[..])?;
+        frame.render(&mut colors[..], &mut depth[..])?;
+        probe_stop();
+        Ok(fnv(FNV_OFFSET, &colors[..]))
+    })
+}
+
+#[cfg(feature = "m0")]
+fn full_frame(
+    scene: &fixshade_core::Scene<'static, scene::Index>,
+    options: Options,
+) -> Result<u64, fixshade_core::Error> {
+    band_frame(scene, options, 4)
+}

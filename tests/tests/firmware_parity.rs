@@ -1,0 +1,227 @@
+//! Firmware parity: the course scene, baked, rendered by `tests/firmware` on emulated Cortex-M3
+//! (mps2-an385, full frames at 240x240 and 512x512) and Cortex-M0 (microbit, 16 KiB RAM,
+//! 240x240 in 4-row bands), both shaders, gives exactly the hash the host core gives. Prints
+//! one line per configuration with the instructions of one frame (QEMU plugin
+//! `../shared/tools/qemu-insncount`) and the firmware's section sizes.
+//!
+//! Runs when `qemu-system-arm`, the thumb targets and the shared scene are present; skips with
+//! a notice otherwise, or fails when `FIXSHADE_REQUIRE_FIRMWARE=1`.
+
+use fixshade_core::{
+    Components, Culling, Frame, Options, ProjectedVertex, Rgb565, RgbColor, Shading,
+};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn require() -> bool {
+    std::env::var("FIXSHADE_REQUIRE_FIRMWARE").as_deref() == Ok("1")
+}
+
+fn skip(why: &str) {
+    assert!(
+        !require(),
+        "firmware test cannot run ({why}) and FIXSHADE_REQUIRE_FIRMWARE=1"
+    );
+    println!("notice: firmware test skipped: {why}");
+}
+
+fn have(cmd: &str, arg: &str) -> bool {
+    Command::new(cmd)
+        .arg(arg)
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false)
+}
+
+fn targets_installed() -> bool {
+    let out = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output();
+    let Ok(out) = out else { return false };
+    let list = String::from_utf8_lossy(&out.stdout);
+    list.contains("thumbv6m-none-eabi") && list.contains("thumbv7m-none-eabi")
+}
+
+/// FNV-1a 64 over RGB565 pixels as little-endian bytes, row-major.
+fn fnv(pixels: &[Rgb565]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for p in pixels {
+        let v = ((p.r() as u16) << 11) | ((p.g() as u16) << 5) | p.b() as u16;
+        for b in v.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// The host core's hash of the scene at `size`.
+fn host_hash(desc: &fixshade::SceneDesc, shading: Shading) -> u64 {
+    let core = fixshade::CoreScene::from_desc(desc).unwrap();
+    let s = core.scene().unwrap();
+    let o = Options {
+        shading,
+        components: Components::ALL,
+        culling: Culling::None,
+    };
+    let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
+    let frame = Frame::new(&s, o, core.width, core.height, &mut scratch).unwrap();
+    let mut colors = vec![Rgb565::new(0, 0, 0); core.width * core.height];
+    let mut depth = vec![0u32; core.width * core.height];
+    frame.render(&mut colors, &mut depth).unwrap();
+    fnv(&colors)
+}
+
+fn symbol(elf: &Path, name: &str) -> String {
+    let out = Command::new("llvm-nm")
+        .arg(elf)
+        .output()
+        .or_else(|_| Command::new("arm-none-eabi-nm").arg(elf).output())
+        .expect("llvm-nm or arm-none-eabi-nm");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.ends_with(&format!(" T {name}")))
+        .unwrap_or_else(|| panic!("{name} not in {}", elf.display()));
+    format!("0x{}", line.split_whitespace().next().unwrap())
+}
+
+#[test]
+fn firmware_matches_host_on_cortex_m0_and_m3() {
+    let Some(npz) = fixshade_tests::shared_scene("h3.npz") else {
+        return;
+    };
+    if !have("qemu-system-arm", "--version") {
+        return skip("qemu-system-arm not installed");
+    }
+    if !targets_installed() {
+        return skip("thumbv6m-none-eabi / thumbv7m-none-eabi not installed");
+    }
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let fw = root.join("tests/firmware");
+    let work = std::env::temp_dir().join(format!("fixshade-firmware-{}", std::process::id()));
+    std::fs::create_dir_all(&work).unwrap();
+    let plugin = work.join("libinsncount.so");
+    let built = Command::new(root.join("../shared/tools/qemu-insncount/build.sh"))
+        .arg(&plugin)
+        .status()
+        .unwrap();
+    assert!(built.success(), "building the QEMU plugin failed");
+    let desc = fixshade::load::load_scene(&npz).unwrap();
+    let configs = [
+        ("cortex-m3", "phong", 240, "full"),
+        ("cortex-m3", "gouraud", 240, "full"),
+        ("cortex-m3", "phong", 512, "full"),
+        ("cortex-m3", "gouraud", 512, "full"),
+        ("cortex-m0", "phong", 240, "band:4"),
+        ("cortex-m0", "gouraud", 240, "band:4"),
+    ];
+    let mut failures = Vec::new();
+    for (cpu, shader, size, mode) in configs {
+        let mut d = desc.clone();
+        d.image = [size, size];
+        let baked = work.join(format!("h3_{size}.rs"));
+        if !baked.exists() {
+            std::fs::write(&baked, fixshade::bake::bake(&d, "h3.npz").unwrap()).unwrap();
+        }
+        let (target, profile, machine, extra): (&str, &str, &[&str], &[&str]) =
+            if cpu == "cortex-m0" {
+                (
+                    "thumbv6m-none-eabi",
+                    "m0",
+                    &["-machine", "microbit", "-cpu", "cortex-m0"],
+                    &["--features", "m0"],
+                )
+            } else {
+                (
+                    "thumbv7m-none-eabi",
+                    "release",
+                    &["-machine", "mps2-an385", "-cpu", "cortex-m3"],
+                    &[],
+                )
+            };
+        let target_dir = work.join(format!("target-{target}-{size}"));
+        let status = Command::new(env!("CARGO"))
+            .current_dir(&fw)
+            .args(["build", "--profile", profile, "--quiet", "--target", target])
+            .args(extra)
+            .env("FIXSHADE_BAKED", &baked)
+            .env("FIXSHADE_CONFIG", format!("{shader},{mode}"))
+            .env("CARGO_TARGET_DIR", &target_dir)
+            .env_remove("RUSTFLAGS")
+            .status()
+            .unwrap();
+        assert!(
+            status.success(),
+            "firmware build failed for {cpu} {shader} {size}"
+        );
+        let elf = target_dir
+            .join(target)
+            .join(profile)
+            .join("fixshade-firmware");
+        let (start, stop) = (symbol(&elf, "probe_start"), symbol(&elf, "probe_stop"));
+        let out = Command::new("timeout")
+            .arg("900")
+            .arg("qemu-system-arm")
+            .args(machine)
+            .args([
+                "-nographic",
+                "-semihosting-config",
+                "enable=on,target=native",
+            ])
+            .arg("-plugin")
+            .arg(format!("{},start={start},stop={stop}", plugin.display()))
+            .args(["-d", "plugin", "-kernel"])
+            .arg(&elf)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).to_string()
+            + &String::from_utf8_lossy(&out.stderr);
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("firmware "))
+            .unwrap_or_else(|| panic!("no result from {cpu} {shader} {size}: {text}"));
+        let hash = line
+            .split("hash=")
+            .nth(1)
+            .and_then(|h| u64::from_str_radix(h.trim(), 16).ok())
+            .unwrap_or_else(|| panic!("bad line: {line}"));
+        let insns = text
+            .lines()
+            .find_map(|l| l.split("start..stop ").nth(1))
+            .and_then(|r| r.split_whitespace().next())
+            .unwrap_or("?")
+            .to_string();
+        let sizes = Command::new("llvm-size")
+            .arg(&elf)
+            .output()
+            .map(|o| {
+                String::from_utf8_lossy(&o.stdout)
+                    .lines()
+                    .nth(1)
+                    .unwrap_or("")
+                    .split_whitespace()
+                    .take(3)
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
+            .unwrap_or_default();
+        println!("{line} instructions={insns}   (text data bss: {sizes})");
+        let shading = if shader == "phong" {
+            Shading::Phong
+        } else {
+            Shading::Gouraud
+        };
+        let want = host_hash(&d, shading);
+        if want != hash {
+            failures.push(format!(
+                "{cpu} {shader} {size}x{size} {mode}: firmware {hash:016x}, host {want:016x}"
+            ));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    assert!(
+        failures.is_empty(),
+        "firmware differs from host: {failures:?}"
+    );
+}
