@@ -151,7 +151,12 @@ fn main() -> ExitCode {
         std::process::exit(2);
     }));
     let cli = Cli::parse();
-    match run(cli) {
+    let name = cli.command.scene().map(|p| p.display().to_string());
+    match run(cli).map_err(|e| match &name {
+        // Every message names the file: loader messages already start with it.
+        Some(n) if !e.0.starts_with(n.as_str()) => SceneError(format!("{n}: {}", e.0)),
+        _ => e,
+    }) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             // One line, whatever the message holds.
@@ -162,6 +167,19 @@ fn main() -> ExitCode {
                 .join(" ");
             eprintln!("fixshade: {line}");
             ExitCode::from(2)
+        }
+    }
+}
+
+impl Command {
+    /// The scene file the command reads, if any.
+    fn scene(&self) -> Option<&PathBuf> {
+        match self {
+            Command::Render { opts, .. } => opts.scene.as_ref(),
+            Command::Bake { scene, .. }
+            | Command::Info { scene, .. }
+            | Command::Bench { scene, .. }
+            | Command::Compare { scene, .. } => scene.as_ref(),
         }
     }
 }

@@ -495,3 +495,22 @@ fn other_bad_invocations() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn mesh_too_large_for_the_format_names_the_limit() {
+    // 40000 triangles around one vertex: its normal sum (Q1.16 per face, in i32) overflows.
+    let d = dir("valence");
+    let mut text = String::from("v 0 0 0\n");
+    let n = 40_000;
+    for k in 0..=n {
+        let a = k as f64 * std::f64::consts::TAU / n as f64;
+        text.push_str(&format!("v {} {} 0\n", a.cos(), a.sin()));
+    }
+    for k in 0..n {
+        text.push_str(&format!("f 1 {} {}\n", k + 2, k + 3));
+    }
+    fails(
+        &write(&d, "fan.obj", &text),
+        &["vertex 0", "too many triangles", "32767"],
+    );
+}

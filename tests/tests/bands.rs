@@ -176,3 +176,25 @@ fn streaming_frames_match_cached_frames() {
         }
     }
 }
+
+/// `bench --threads N` renders horizontal bands of one frame on N threads: the same pixels as
+/// one thread.
+#[test]
+fn threaded_frames_are_bit_identical() {
+    let mut scene = fixshade::load::default_scene().unwrap();
+    scene.image = [200, 150];
+    let core = fixshade::CoreScene::from_desc(&scene).unwrap();
+    for shading in SHADERS {
+        let o = opts(shading, fixshade_core::Components::ALL);
+        let mut one = fixshade::CoreBuffers::new(&core);
+        fixshade::bench::render_frame(&core, o, &mut one, 1).unwrap();
+        for threads in [2, 3, 7, 150, 1000] {
+            let mut many = fixshade::CoreBuffers::new(&core);
+            fixshade::bench::render_frame(&core, o, &mut many, threads).unwrap();
+            assert!(
+                many.colors == one.colors && many.depth == one.depth,
+                "{threads} threads"
+            );
+        }
+    }
+}
