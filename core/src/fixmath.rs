@@ -87,10 +87,22 @@ pub const UNIT15: i32 = 1 << 15;
 /// last step plus [`rsqrt_fast`]'s 2^-15.4; bound checked: 1.5).
 #[inline]
 pub fn normalize_q15(v: [i32; 3]) -> Option<[i32; 3]> {
+    normalize_q15_steps::<1>(v)
+}
+
+/// [`normalize_q15`] from the table seed alone (relative error up to 2^-9; used by
+/// `Precision::Fast`).
+#[inline]
+pub fn normalize_q15_coarse(v: [i32; 3]) -> Option<[i32; 3]> {
+    normalize_q15_steps::<0>(v)
+}
+
+#[inline]
+fn normalize_q15_steps<const STEPS: u32>(v: [i32; 3]) -> Option<[i32; 3]> {
     let s = (v[0] as i64 * v[0] as i64) as u64
         + (v[1] as i64 * v[1] as i64) as u64
         + (v[2] as i64 * v[2] as i64) as u64;
-    let (y, e) = rsqrt_fast(s)?;
+    let (y, e) = rsqrt_steps::<STEPS>(s)?;
     // v_i * y * 2^-e is the unit component; in Q1.15 that is (v_i * y) >> (e - 15).
     // |v_i| <= 2^31 and y <= 2^31 + small, so the product is below 2^63. e - 15 is in 16..=47.
     let sh = e - 15;
@@ -230,6 +242,21 @@ mod tests {
         std::println!("rsqrt worst relative error {worst:e}");
         assert!(worst < 2f64.powi(-28), "worst {worst:e}");
         assert!(rsqrt(0).is_none());
+    }
+
+    #[test]
+    fn normalize_coarse_worst_error() {
+        let mut worst = 0.0f64;
+        for i in 1..20000i32 {
+            let v = [i * 977 % 65536 - 32768, i * 331 % 4096 - 2048, i];
+            let u = normalize_q15_coarse(v).unwrap();
+            let l = (v.iter().map(|&c| (c as f64).powi(2)).sum::<f64>()).sqrt();
+            for k in 0..3 {
+                worst = worst.max((u[k] as f64 / 32768.0 - v[k] as f64 / l).abs());
+            }
+        }
+        std::println!("normalize_q15_coarse worst error {worst:e}");
+        assert!(worst < 2f64.powi(-9), "worst {worst:e}");
     }
 
     #[test]

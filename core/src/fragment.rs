@@ -6,11 +6,11 @@
 //! cancels; colours and Gouraud intensities are divided by `d / 2^s`.
 
 use crate::camera::RAY_FRACTION;
-use crate::fixmath::normalize_q15;
+use crate::fixmath::{normalize_q15, normalize_q15_coarse};
 use crate::light::{to_u8, LightModel};
 use crate::raster::PLANE_FRACTION;
 use crate::render::Scale;
-use crate::scene::MAX_LIGHTS;
+use crate::scene::{Precision, MAX_LIGHTS};
 use crate::vertex::fit_i32;
 
 /// The value of plane `k` at this pixel. Each plane's true value is below 2^31 in magnitude at
@@ -37,10 +37,25 @@ fn divide<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M]
     })
 }
 
+/// Attributes `ks` of a pixel: divided by the weight, or (affine) as interpolated.
+#[inline]
+fn attributes<const M: usize>(
+    acc: &[i64],
+    ks: [usize; M],
+    scale: Scale,
+    precision: Precision,
+) -> [u32; M] {
+    if precision == Precision::Affine {
+        ks.map(|k| value(acc, k).max(0) as u32)
+    } else {
+        divide(acc, ks, scale)
+    }
+}
+
 /// Gouraud: the interpolated intensity (Q16 per channel) to 8 bits.
 #[inline]
-pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale) -> [u8; 3] {
-    divide(acc, [1, 2, 3], scale).map(|i| to_u8(i.min(1 << 16)))
+pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale, precision: Precision) -> [u8; 3] {
+    attributes(acc, [1, 2, 3], scale, precision).map(|i| to_u8(i.min(1 << 16)))
 }
 
 /// Phong: the light formula at the pixel from the interpolated normal in camera axes (planes
@@ -50,15 +65,29 @@ pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale) -> [u8; 3] {
 /// `1/z = d / 2^(30 + exp)` from the depth plane `d`. No division, and exact where a triangle is
 /// huge next to its distance from the eye or a light.
 #[inline]
-pub(crate) fn phong(acc: &[i64; 7], ray: [i64; 2], scale: Scale, model: &LightModel) -> [u8; 3] {
-    let n = normalize_q15([value(acc, 1), value(acc, 2), value(acc, 3)]).unwrap_or([0; 3]);
-    let color = divide(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
+pub(crate) fn phong(
+    acc: &[i64; 7],
+    ray: [i64; 2],
+    scale: Scale,
+    model: &LightModel,
+    precision: Precision,
+) -> [u8; 3] {
+    let unit = |v: [i32; 3]| {
+        if precision == Precision::Default {
+            normalize_q15(v)
+        } else {
+            normalize_q15_coarse(v)
+        }
+        .unwrap_or([0; 3])
+    };
+    let n = unit([value(acc, 1), value(acc, 2), value(acc, 3)]);
+    let color = attributes(acc, [4, 5, 6], scale, precision).map(|c| c.min(u16::MAX as u32));
     let exp = scale.depth_exp;
     const ONE: i64 = 1 << RAY_FRACTION;
     // |X|, |Y| < 2^48 (guard band): fit to 31 bits, keeping the direction. Only the specular
     // term needs it.
     let v = if model.has_specular() {
-        normalize_q15(fit_i32([-ray[0], -ray[1], -ONE])).unwrap_or([0; 3])
+        unit(fit_i32([-ray[0], -ray[1], -ONE]))
     } else {
         [0; 3]
     };
@@ -85,7 +114,7 @@ pub(crate) fn phong(acc: &[i64; 7], ray: [i64; 2], scale: Scale, model: &LightMo
                 (ld[2] >> s) - ONE,
             ]
         };
-        *dst = normalize_q15(fit_i32(to_light)).unwrap_or([0; 3]);
+        *dst = unit(fit_i32(to_light));
     }
     model
         .intensity(n, v, &l[..model.lights.len()], color)

@@ -81,8 +81,8 @@ pub use error::{BufferKind, Error};
 pub use normals::vertex_normals;
 pub use render::{Frame, Scene, DEPTH_ONE};
 pub use scene::{
-    Color, Components, Culling, Lens, Light, Material, Mesh, Normal, Options, Position, Shading,
-    VertexIndex, MAX_COORD, MAX_IMAGE_DIM, MAX_LIGHTS, MAX_LIGHT_COORD,
+    Color, Components, Culling, Lens, Light, Material, Mesh, Normal, Options, Position, Precision,
+    Shading, VertexIndex, MAX_COORD, MAX_IMAGE_DIM, MAX_LIGHTS, MAX_LIGHT_COORD,
 };
 pub use vertex::ProjectedVertex;
 

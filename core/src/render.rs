@@ -8,7 +8,7 @@ use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex};
 use crate::scene::{
-    Culling, Lens, Light, Material, Mesh, Options, Shading, VertexIndex, MAX_LIGHTS,
+    Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
     MAX_LIGHT_COORD,
 };
 use crate::vertex::{light_vertex, project_vertex, ProjectedVertex};
@@ -320,14 +320,20 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let band = target.rows.clone();
         let ray_step = self.projection.ray_step();
         match self.options.shading {
-            Shading::Gouraud => self.draw::<3, 4>(band, GouraudAttrs, |pl, j, i0, i1, sc| {
-                target.span(pl, j, i0, i1, sc, &Gouraud)
-            }),
+            Shading::Gouraud => {
+                let gouraud = Gouraud {
+                    precision: self.options.precision,
+                };
+                self.draw::<3, 4>(band, GouraudAttrs, |pl, j, i0, i1, sc| {
+                    target.span(pl, j, i0, i1, sc, &gouraud)
+                })
+            }
             Shading::Phong => {
                 let phong = Phong {
                     model: &self.model,
                     projection: &self.projection,
                     ray_step,
+                    precision: self.options.precision,
                 };
                 self.draw::<6, 7>(band, PhongAttrs, |pl, j, i0, i1, sc| {
                     target.span(pl, j, i0, i1, sc, &phong)
@@ -468,11 +474,16 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             // fraction. With s = bitlen(d_max) - 15, d / 2^s < 2^15 and |a| <= 2^16, so every
             // value is below 2^31; the pixel divides by the depth plane (see `fragment`).
             let s = bit_length(d_max as u64).saturating_sub(WEIGHT_BITS);
+            let affine = self.options.precision == Precision::Affine;
             for (r, v) in rv.iter_mut().zip(poly.iter()) {
                 let d = r.values[0] as i64;
                 for k in 0..K {
-                    let aw = v.attrs[k] as i64 * d; // < 2^46
-                    r.values[1 + k] = ((aw + ((1i64 << s) >> 1)) >> s) as i32;
+                    r.values[1 + k] = if affine {
+                        v.attrs[k] // screen-space affine: the attribute itself
+                    } else {
+                        let aw = v.attrs[k] as i64 * d; // < 2^46
+                        ((aw + ((1i64 << s) >> 1)) >> s) as i32
+                    };
                 }
             }
             // Culling by the polygon's orientation on screen (its area is the fan's sum).
@@ -557,7 +568,9 @@ pub(crate) struct Scale {
     pub weight_shift: u32,
 }
 
-struct Gouraud;
+struct Gouraud {
+    precision: Precision,
+}
 impl Fragment<4> for Gouraud {
     type Ray = ();
     #[inline]
@@ -566,7 +579,7 @@ impl Fragment<4> for Gouraud {
     fn step(&self, _: &mut ()) {}
     #[inline]
     fn shade(&self, acc: &[i64; 4], _: &(), scale: Scale) -> [u8; 3] {
-        fragment::gouraud(acc, scale)
+        fragment::gouraud(acc, scale, self.precision)
     }
 }
 
@@ -574,6 +587,7 @@ struct Phong<'m> {
     model: &'m LightModel,
     projection: &'m Projection,
     ray_step: i64,
+    precision: Precision,
 }
 impl Fragment<7> for Phong<'_> {
     /// The view ray `(x/z, y/z)` in Q.28.
@@ -588,7 +602,7 @@ impl Fragment<7> for Phong<'_> {
     }
     #[inline]
     fn shade(&self, acc: &[i64; 7], ray: &[i64; 2], scale: Scale) -> [u8; 3] {
-        fragment::phong(acc, *ray, scale, self.model)
+        fragment::phong(acc, *ray, scale, self.model, self.precision)
     }
 }
 

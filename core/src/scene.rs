@@ -212,6 +212,21 @@ pub enum Culling {
     BackFaces,
 }
 
+/// Speed against accuracy of the per-pixel work (measured by `fixshade bench --precision all`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Precision {
+    /// Perspective-correct attributes, unit vectors to 2^-15 (one Newton step): the
+    /// configuration the accuracy tests hold to their tolerances.
+    #[default]
+    Default,
+    /// Per-pixel unit vectors from the reciprocal-square-root table alone (relative error up to
+    /// 2^-9), skipping the Newton step.
+    Fast,
+    /// `Fast`, and attributes interpolated affinely in screen space (no per-pixel perspective
+    /// division): exact at the corners, off inside triangles that span a range of depths.
+    Affine,
+}
+
 /// How a frame is rendered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Options {
@@ -221,6 +236,8 @@ pub struct Options {
     pub components: Components,
     /// Back-face culling.
     pub culling: Culling,
+    /// Speed against accuracy.
+    pub precision: Precision,
 }
 
 impl Default for Options {
@@ -229,6 +246,7 @@ impl Default for Options {
             shading: Shading::Phong,
             components: Components::ALL,
             culling: Culling::None,
+            precision: Precision::Default,
         }
     }
 }

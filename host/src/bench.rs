@@ -142,3 +142,182 @@ pub fn bench(desc: &SceneDesc, cfg: BenchConfig) -> Result<BenchResult, SceneErr
         error,
     })
 }
+
+/// The named precision configurations, fastest last.
+pub const PRECISIONS: [(&str, fixshade_core::Precision); 3] = [
+    ("default", fixshade_core::Precision::Default),
+    ("fast", fixshade_core::Precision::Fast),
+    ("affine", fixshade_core::Precision::Affine),
+];
+
+/// One point of a sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepPoint {
+    /// Precision name.
+    pub precision: String,
+    /// Shader name.
+    pub shader: String,
+    /// The run's figures.
+    pub result: BenchResult,
+    /// Whether no other point is both faster and more accurate (by mean and p99).
+    pub pareto: bool,
+}
+
+/// Marks the Pareto front: a point is dominated when another is at least as fast and at least
+/// as accurate (mean and p99), and strictly better in one.
+pub fn mark_pareto(points: &mut [SweepPoint]) {
+    let key = |p: &SweepPoint| {
+        (
+            p.result.ms_median,
+            p.result.error.mean,
+            p.result.error.p99 as f64,
+        )
+    };
+    let keys: Vec<_> = points.iter().map(key).collect();
+    for (i, p) in points.iter_mut().enumerate() {
+        let a = keys[i];
+        p.pareto = !keys.iter().enumerate().any(|(j, b)| {
+            j != i
+                && b.0 <= a.0
+                && b.1 <= a.1
+                && b.2 <= a.2
+                && (b.0 < a.0 || b.1 < a.1 || b.2 < a.2)
+        });
+    }
+}
+
+/// Milliseconds per frame against error (mean and p99), Pareto points ringed, as SVG.
+pub fn plot(points: &[SweepPoint], path: &std::path::Path) -> Result<(), SceneError> {
+    use plotters::prelude::*;
+    let fail =
+        |e: &dyn std::fmt::Display| SceneError(format!("{}: cannot plot: {e}", path.display()));
+    let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let max_ms = points
+        .iter()
+        .map(|p| p.result.ms_median)
+        .fold(0.0, f64::max)
+        * 1.15
+        + 0.1;
+    let max_err = points
+        .iter()
+        .map(|p| p.result.error.mean.max(p.result.error.p99 as f64))
+        .fold(0.0, f64::max)
+        * 1.15
+        + 0.1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "fixshade: milliseconds per frame against error",
+            ("sans-serif", 22),
+        )
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.0..max_ms, 0.0..max_err)
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("ms per frame (median)")
+        .y_desc("error, 8-bit levels")
+        .draw()
+        .map_err(|e| fail(&e))?;
+    for (label, colour, f) in [
+        (
+            "mean error",
+            BLUE,
+            (|p: &SweepPoint| p.result.error.mean) as fn(&SweepPoint) -> f64,
+        ),
+        ("p99 error", RED, |p: &SweepPoint| p.result.error.p99 as f64),
+    ] {
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|p| Circle::new((p.result.ms_median, f(p)), 5, colour.filled())),
+            )
+            .map_err(|e| fail(&e))?
+            .label(label)
+            .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .filter(|p| p.pareto)
+                    .map(|p| Circle::new((p.result.ms_median, f(p)), 10, colour.stroke_width(2))),
+            )
+            .map_err(|e| fail(&e))?;
+        chart
+            .draw_series(points.iter().map(|p| {
+                Text::new(
+                    format!("{} {}", p.shader, p.precision),
+                    (p.result.ms_median, f(p)),
+                    ("sans-serif", 13),
+                )
+            }))
+            .map_err(|e| fail(&e))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE)
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
+}
+
+/// A smooth sphere of about `triangles` triangles, framed like an OBJ given alone.
+pub fn sphere_scene(triangles: usize) -> SceneDesc {
+    let nlon = ((triangles as f64 / 2.0).sqrt() * 1.4).round().max(4.0) as usize;
+    let nlat = (triangles / (2 * nlon)).max(2);
+    let mut m = crate::load::obj::ObjMesh::default();
+    for i in 0..=nlat {
+        let th = std::f64::consts::PI * i as f64 / nlat as f64;
+        for j in 0..nlon {
+            let ph = std::f64::consts::TAU * j as f64 / nlon as f64;
+            m.positions
+                .push([th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin()]);
+            m.colors
+                .push([0.5 + 0.4 * ph.cos(), 0.6, 0.5 + 0.4 * th.cos()]);
+        }
+    }
+    let at = |i: usize, j: usize| (i * nlon + j % nlon) as u32;
+    for i in 0..nlat {
+        for j in 0..nlon {
+            m.triangles.push([at(i, j), at(i + 1, j), at(i + 1, j + 1)]);
+            m.triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
+        }
+    }
+    crate::load::framed_scene(m)
+}
+
+/// Frame time as the triangle count grows (generated spheres at 512 x 512) and as the image
+/// grows (`desc` at 128 to 2048 pixels square): rows of (label, count, ms per frame).
+pub fn growth(
+    desc: &SceneDesc,
+    options: Options,
+    what: &str,
+    frames: usize,
+) -> Result<Vec<(String, usize, f64)>, SceneError> {
+    let mut rows = Vec::new();
+    let cfg = BenchConfig {
+        options,
+        reference: false,
+        frames,
+        threads: 1,
+    };
+    if what == "triangles" {
+        for n in [1_000usize, 10_000, 100_000, 1_000_000] {
+            let d = sphere_scene(n);
+            let t = d.triangles.len();
+            rows.push(("triangles".to_string(), t, bench(&d, cfg)?.ms_median));
+        }
+    } else {
+        for n in [128usize, 256, 512, 1024, 2048] {
+            let mut d = desc.clone();
+            d.image = [n, n];
+            rows.push(("pixels".to_string(), n * n, bench(&d, cfg)?.ms_median));
+        }
+    }
+    Ok(rows)
+}

@@ -6,7 +6,7 @@ use fixshade::compare::{compare, heat_map, ErrorStats};
 use fixshade::load::{default_scene, load_scene, scene_name};
 use fixshade::output::{save_png, sheet, to_image};
 use fixshade::{core_image, reference_image, SceneDesc, SceneError};
-use fixshade_core::{Components, Culling, Options, Shading};
+use fixshade_core::{Components, Culling, Options, Precision, Shading};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -83,6 +83,17 @@ enum Command {
         /// Also write the figures as JSON to this file.
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
+        /// Precision configuration (default, fast, affine), or `all` to sweep them and both
+        /// shaders.
+        #[arg(long, default_value = "default")]
+        precision: String,
+        /// With a sweep: draw ms per frame against error (SVG) with the Pareto front ringed.
+        #[arg(long, value_name = "FILE.svg")]
+        plot: Option<PathBuf>,
+        /// Report how frame time grows: `triangles` (generated spheres of 1e3 to 1e6
+        /// triangles at 512x512) or `size` (the scene at 128x128 to 2048x2048).
+        #[arg(long, value_name = "triangles|size")]
+        growth: Option<String>,
     },
     /// Write a scene as a no_std Rust module of core-typed static data, for firmware.
     Bake {
@@ -221,6 +232,7 @@ fn options(o: &RenderOpts) -> Result<Options, SceneError> {
         } else {
             Culling::None
         },
+        precision: Precision::Default,
     })
 }
 
@@ -325,6 +337,9 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             threads,
             cull,
             json,
+            precision,
+            plot,
+            growth,
         } => {
             if frames == 0 || threads == 0 {
                 return Err(SceneError(
@@ -332,40 +347,126 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 ));
             }
             let desc = load(scene.as_ref())?;
-            let options = options(&RenderOpts {
+            if let Some(what) = growth {
+                if what != "triangles" && what != "size" {
+                    return Err(SceneError(format!(
+                        "--growth {what}: expected triangles or size"
+                    )));
+                }
+                let o = options(&RenderOpts {
+                    scene: None,
+                    shader,
+                    light: light.clone(),
+                    cull,
+                })?;
+                println!(
+                    "| {} | ms/frame | ns per {} |",
+                    if what == "size" {
+                        "pixels"
+                    } else {
+                        "triangles"
+                    },
+                    if what == "size" { "pixel" } else { "triangle" }
+                );
+                println!("|---|---|---|");
+                for (_, n, ms) in fixshade::bench::growth(&desc, o, &what, frames)? {
+                    println!("| {n} | {ms:.3} | {:.1} |", ms * 1e6 / n as f64);
+                }
+                return Ok(());
+            }
+            let base = options(&RenderOpts {
                 scene: None,
                 shader,
                 light: light.clone(),
                 cull,
             })?;
-            let r = fixshade::bench::bench(
-                &desc,
-                fixshade::bench::BenchConfig {
-                    options,
-                    reference,
-                    frames,
-                    threads,
-                },
-            )?;
+            let name = scene_name(scene.as_ref());
+            let configs: Vec<(&str, Precision, &str, Shading)> = if precision == "all" {
+                fixshade::bench::PRECISIONS
+                    .iter()
+                    .flat_map(|&(p, pv)| FIGURES.iter().map(move |&(s, sv)| (p, pv, s, sv)))
+                    .collect()
+            } else {
+                let &(p, pv) = fixshade::bench::PRECISIONS
+                    .iter()
+                    .find(|(p, _)| *p == precision)
+                    .ok_or_else(|| {
+                        SceneError(format!(
+                            "--precision {precision}: unknown (default, fast, affine, all)"
+                        ))
+                    })?;
+                let s = if shader == ShaderArg::Phong {
+                    ("phong", Shading::Phong)
+                } else {
+                    ("gouraud", Shading::Gouraud)
+                };
+                vec![(p, pv, s.0, s.1)]
+            };
+            let bar = (configs.len() > 1).then(|| {
+                let b = indicatif::ProgressBar::new(configs.len() as u64);
+                b.set_style(
+                    indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
+                        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+                );
+                b
+            });
+            let mut points = Vec::new();
+            for (pname, pv, sname, sv) in configs {
+                if let Some(b) = &bar {
+                    b.set_message(format!("{sname} {pname}"));
+                }
+                let r = fixshade::bench::bench(
+                    &desc,
+                    fixshade::bench::BenchConfig {
+                        options: Options {
+                            shading: sv,
+                            precision: pv,
+                            ..base
+                        },
+                        reference,
+                        frames,
+                        threads,
+                    },
+                )?;
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                points.push(fixshade::bench::SweepPoint {
+                    precision: pname.into(),
+                    shader: sname.into(),
+                    result: r,
+                    pareto: false,
+                });
+            }
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
+            fixshade::bench::mark_pareto(&mut points);
             let who = if reference {
                 "f32 reference"
             } else {
                 "fixed-point core"
             };
-            println!(
-                "{} {} {light} ({who}, {threads} thread{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels",
-                scene_name(scene.as_ref()),
-                match shader { ShaderArg::Phong => "phong", ShaderArg::Gouraud => "gouraud" },
-                if threads == 1 { "" } else { "s" },
-                r.ms_median, r.ms_min, r.ms_max,
-                r.pixels_per_second / 1e6,
-                r.error.mean, r.error.p99, r.error.max, r.error.off16, r.error.object_pixels
-            );
+            for p in &points {
+                let r = &p.result;
+                println!(
+                    "{name} {} {light} precision {} ({who}, {threads} thread{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
+                    p.shader, p.precision,
+                    if threads == 1 { "" } else { "s" },
+                    r.ms_median, r.ms_min, r.ms_max,
+                    r.pixels_per_second / 1e6,
+                    r.error.mean, r.error.p99, r.error.max, r.error.off16, r.error.object_pixels,
+                    if points.len() > 1 && p.pareto { "  [Pareto]" } else { "" }
+                );
+            }
             if let Some(path) = json {
                 let text =
-                    serde_json::to_string_pretty(&r).map_err(|e| SceneError(e.to_string()))?;
+                    serde_json::to_string_pretty(&points).map_err(|e| SceneError(e.to_string()))?;
                 std::fs::write(&path, text)
                     .map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))?;
+            }
+            if let Some(path) = plot {
+                fixshade::bench::plot(&points, &path)?;
             }
             Ok(())
         }
@@ -402,6 +503,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                         } else {
                             Culling::None
                         },
+                        precision: Precision::Default,
                     };
                     let core = core_image(&desc, o)?;
                     let reference = reference_image(&desc, o)?;

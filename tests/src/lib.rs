@@ -37,6 +37,7 @@ pub fn opts(shading: Shading, components: Components) -> Options {
         shading,
         components,
         culling: Culling::None,
+        precision: fixshade_core::Precision::Default,
     }
 }
 
@@ -141,8 +142,8 @@ pub fn add_sphere(scene: &mut SceneDesc, centre: [f64; 3], r: f64, color: [f64; 
 pub mod fuzzing {
     use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};
     use fixshade_core::{
-        Camera, Components, Culling, Frame, Lens, Light, Material, Mesh, Options, ProjectedVertex,
-        Rgb565, Rgb888, Scene, Shading,
+        Camera, Components, Culling, Frame, Lens, Light, Material, Mesh, Options, Precision,
+        ProjectedVertex, Rgb565, Rgb888, Scene, Shading,
     };
 
     /// Reads numbers from bytes; zeros once they run out.
@@ -254,6 +255,8 @@ pub mod fuzzing {
             } else {
                 Culling::BackFaces
             },
+            precision: [Precision::Default, Precision::Fast, Precision::Affine]
+                [(flags >> 4) as usize % 3],
         };
         let scene = Scene {
             mesh,

@@ -30,3 +30,17 @@ fn course_scene_obj_matches_npz_mesh() {
         }
     }
 }
+
+#[test]
+fn every_precision_configuration_renders_the_course_scene_within_tolerance() {
+    let Some(scene) = course_scene() else { return };
+    for (name, precision) in fixshade::bench::PRECISIONS {
+        for shading in SHADERS {
+            let o = fixshade_core::Options {
+                precision,
+                ..opts(shading, fixshade_core::Components::ALL)
+            };
+            assert_within_tolerance(&format!("h3 precision {name}"), &scene, o);
+        }
+    }
+}

@@ -63,6 +63,7 @@ fn host_hash(desc: &fixshade::SceneDesc, shading: Shading) -> u64 {
         shading,
         components: Components::ALL,
         culling: Culling::None,
+        precision: fixshade_core::Precision::Default,
     };
     let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
     let frame = Frame::new(&s, o, core.width, core.height, &mut scratch).unwrap();

@@ -116,6 +116,7 @@ proptest! {
             shading: if phong { Shading::Phong } else { Shading::Gouraud },
             components: c,
             culling: if cull { Culling::BackFaces } else { Culling::None },
+            precision: fixshade_core::Precision::Default,
         };
         check(&s, options)?;
     }

@@ -71,6 +71,7 @@ fn main() -> ! {
         },
         components: Components::ALL,
         culling: Culling::None,
+        precision: fixshade_core::Precision::Default,
     };
     let cpu = if cfg!(feature = "m0") {
         "cortex-m0"
