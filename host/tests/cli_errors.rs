@@ -110,19 +110,7 @@ fn malformed_obj_files() {
 /// An archive's arrays, by key.
 type Arrays = Vec<(String, Vec<u8>)>;
 
-/// A `.npy` array as bytes.
-fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
-    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-    while (h.len() + 11) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut out = b"\x93NUMPY\x01\x00".to_vec();
-    out.extend((h.len() as u16).to_le_bytes());
-    out.extend(h.as_bytes());
-    out.extend(data);
-    out
-}
+use fixshade::load::npz::encode_npy as npy;
 
 fn f8(v: &[f64]) -> Vec<u8> {
     v.iter().flat_map(|x| x.to_le_bytes()).collect()

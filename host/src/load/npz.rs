@@ -155,6 +155,22 @@ fn parse_descr(d: &str) -> Result<(char, char, usize), String> {
     Ok((if endian == '>' { '>' } else { '<' }, kind, size))
 }
 
+/// A version-1 `.npy` file: `descr` (`<f8`, `<i8`, ...), `shape` as Python writes it (`(3, 3)`,
+/// `()`), and the raw little-endian data (not checked against the shape, so that tests can
+/// build malformed files).
+pub fn encode_npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
+    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    while (h.len() + 11) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((h.len() as u16).to_le_bytes());
+    out.extend(h.as_bytes());
+    out.extend(data);
+    out
+}
+
 /// Reads a scene from `.npz` bytes.
 pub fn load_npz(bytes: &[u8]) -> Result<SceneDesc, SceneError> {
     let mut zip = zip::ZipArchive::new(Cursor::new(bytes))
@@ -324,18 +340,7 @@ fn rows3(a: &Array, key: &str) -> Result<Vec<[f64; 3]>, SceneError> {
 mod tests {
     use super::*;
 
-    fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
-        let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-        while (h.len() + 11) % 64 != 0 {
-            h.push(' ');
-        }
-        h.push('\n');
-        let mut out = b"\x93NUMPY\x01\x00".to_vec();
-        out.extend((h.len() as u16).to_le_bytes());
-        out.extend(h.as_bytes());
-        out.extend(data);
-        out
-    }
+    use encode_npy as npy;
 
     #[test]
     fn parses_types_and_shapes() {
