@@ -163,25 +163,26 @@ pub struct SweepPoint {
     pub pareto: bool,
 }
 
-/// Marks the Pareto front: a point is dominated when another is at least as fast and at least
-/// as accurate (mean and p99), and strictly better in one.
+/// Marks the Pareto front of each shader: a point is dominated when another point of the same
+/// shader is at least as fast and at least as accurate (mean and p99), and strictly better in
+/// one.
 pub fn mark_pareto(points: &mut [SweepPoint]) {
-    let key = |p: &SweepPoint| {
-        (
-            p.result.ms_median,
-            p.result.error.mean,
-            p.result.error.p99 as f64,
-        )
-    };
-    let keys: Vec<_> = points.iter().map(key).collect();
+    let keys: Vec<_> = points
+        .iter()
+        .map(|p| {
+            let r = &p.result;
+            (
+                p.shader.clone(),
+                [r.ms_median, r.error.mean, r.error.p99 as f64],
+            )
+        })
+        .collect();
     for (i, p) in points.iter_mut().enumerate() {
-        let a = keys[i];
-        p.pareto = !keys.iter().enumerate().any(|(j, b)| {
-            j != i
-                && b.0 <= a.0
-                && b.1 <= a.1
-                && b.2 <= a.2
-                && (b.0 < a.0 || b.1 < a.1 || b.2 < a.2)
+        let (shader, a) = &keys[i];
+        p.pareto = !keys.iter().enumerate().any(|(j, (s, b))| {
+            let no_worse = (0..3).all(|k| b[k] <= a[k]);
+            let better = (0..3).any(|k| b[k] < a[k]);
+            j != i && s == shader && no_worse && better
         });
     }
 }

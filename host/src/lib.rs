@@ -23,6 +23,13 @@ pub use scene::{SceneDesc, SceneError};
 use fixshade_core::Options;
 
 /// Renders `desc` through the core and returns the image in the reference's form.
+///
+/// ```
+/// let scene = fixshade::load::default_scene().unwrap();
+/// let img = fixshade::core_image(&scene, Default::default()).unwrap();
+/// assert_eq!((img.width, img.height), (512, 512));
+/// assert!(img.covered.iter().any(|&c| c));
+/// ```
 pub fn core_image(desc: &SceneDesc, options: Options) -> Result<RefImage, SceneError> {
     let scene = CoreScene::from_desc(desc)?;
     let mut buf = CoreBuffers::new(&scene);

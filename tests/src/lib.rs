@@ -32,6 +32,12 @@ pub fn course_scene() -> Option<SceneDesc> {
 }
 
 /// Options for a shader and components, no culling.
+///
+/// ```
+/// use fixshade_core::{Components, Culling, Shading};
+/// let o = fixshade_tests::opts(Shading::Gouraud, Components::DIFFUSE);
+/// assert_eq!(o.culling, Culling::None);
+/// ```
 pub fn opts(shading: Shading, components: Components) -> Options {
     Options {
         shading,
