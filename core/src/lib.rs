@@ -9,9 +9,9 @@
 //! 1. [`normals`]: vertex normals from face normals ([`vertex_normals`]);
 //! 2. [`camera`]: the look-at camera ([`Camera::look_at`]) and the pinhole projection;
 //! 3. [`vertex`]: each vertex transformed once per frame (and lit, for Gouraud);
-//! 4. [`clip`]: near-plane and guard-band clipping;
+//! 4. `clip`: near-plane and guard-band clipping (in camera space, 16 fraction bits);
 //! 5. [`raster`]: scanline filling with exact edges and interpolation planes;
-//! 6. [`fragment`]: depth test, then the light formula or the interpolated colour.
+//! 6. `fragment`: depth test, then the light formula or the interpolated colour.
 //!
 //! [`Frame`] runs stage 3 once and stages 4-6 for any band of rows.
 //!
