@@ -219,8 +219,8 @@ pub enum Precision {
     /// configuration the accuracy tests hold to their tolerances.
     #[default]
     Default,
-    /// Per-pixel unit vectors from the reciprocal-square-root table alone (relative error up to
-    /// 2^-9), skipping the Newton step.
+    /// Per-pixel unit vectors from the reciprocal-square-root table alone (error up to 2^-8),
+    /// skipping the Newton step.
     Fast,
     /// `Fast`, and attributes interpolated affinely in screen space (no per-pixel perspective
     /// division): exact at the corners, off inside triangles that span a range of depths.
