@@ -10,8 +10,13 @@ use crate::scene::{SceneDesc, SceneError};
 use fixshade_core::{ProjectedVertex, RgbColor};
 use std::fmt::Write;
 
-/// Writes the module. `width`/`height` override the scene's image size.
-pub fn bake(desc: &SceneDesc, source: &str) -> Result<String, SceneError> {
+/// Writes the module, with `precision` as its `PRECISION` constant (the `Options` field the
+/// firmware renders with). Indices are `u16` up to 65536 vertices, `u32` beyond.
+pub fn bake(
+    desc: &SceneDesc,
+    source: &str,
+    precision: fixshade_core::Precision,
+) -> Result<String, SceneError> {
     let s = CoreScene::from_desc(desc)?;
     let small = s.positions.len() <= 1 << 16;
     let index = if small { "u16" } else { "u32" };
@@ -32,9 +37,10 @@ pub fn bake(desc: &SceneDesc, source: &str) -> Result<String, SceneError> {
     w(
         &mut o,
         "use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};\n\
-         use fixshade_core::{Camera, Error, Lens, Light, Material, Mesh, Rgb888, Scene};\n\n",
+         use fixshade_core::{Camera, Error, Lens, Light, Material, Mesh, Precision, Rgb888, Scene};\n\n",
     );
     let _ = writeln!(o, "/// Vertex index type.\npub type Index = {index};");
+    let _ = writeln!(o, "/// The precision configuration it was baked for.\npub const PRECISION: Precision = Precision::{precision:?};");
     let _ = writeln!(o, "pub const WIDTH: usize = {};", s.width);
     let _ = writeln!(o, "pub const HEIGHT: usize = {};", s.height);
     let _ = writeln!(o, "pub const VERTICES: usize = {};", s.positions.len());
@@ -133,12 +139,6 @@ pub fn bake(desc: &SceneDesc, source: &str) -> Result<String, SceneError> {
          background: BACKGROUND,\n    \
          })\n}\n",
     );
-    if !small {
-        return Err(SceneError(format!(
-            "{} vertices: baked meshes are limited to 65536 (u16 indices)",
-            s.positions.len()
-        )));
-    }
     Ok(o)
 }
 
@@ -203,4 +203,26 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
         );
     }
     Ok(o)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fixshade_core::Precision;
+
+    #[test]
+    fn index_type_and_precision_follow_the_scene() {
+        let small = crate::load::default_scene().unwrap();
+        let text = bake(&small, "built-in", Precision::Fast).unwrap();
+        assert!(text.contains("pub type Index = u16;"));
+        assert!(text.contains("pub const PRECISION: Precision = Precision::Fast;"));
+        assert!(text.contains(&format!(
+            "pub const VERTICES: usize = {};",
+            small.positions.len()
+        )));
+        let big = crate::bench::sphere_scene(140_000); // about 70 k vertices
+        assert!(big.positions.len() > 1 << 16);
+        let text = bake(&big, "sphere", Precision::Default).unwrap();
+        assert!(text.contains("pub type Index = u32;"));
+    }
 }

@@ -108,7 +108,7 @@ enum Command {
         /// Image height (default: the scene's).
         #[arg(long)]
         height: Option<usize>,
-        /// Precision configuration (only `default` exists so far).
+        /// Precision configuration (default, fast, affine), written as the module's `PRECISION`.
         #[arg(long, default_value = "default")]
         precision: String,
     },
@@ -301,14 +301,17 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             height,
             precision,
         } => {
-            if precision != "default" {
-                return Err(SceneError(format!(
-                    "--precision {precision}: unknown configuration (default)"
-                )));
-            }
+            let &(_, pv) = fixshade::bench::PRECISIONS
+                .iter()
+                .find(|(p, _)| *p == precision)
+                .ok_or_else(|| {
+                    SceneError(format!(
+                        "--precision {precision}: unknown (default, fast, affine)"
+                    ))
+                })?;
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, width, height)?;
-            let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()))?;
+            let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv)?;
             write_atomic(&output, text.as_bytes())?;
             println!(
                 "baked {} to {}",

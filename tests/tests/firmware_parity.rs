@@ -123,7 +123,11 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         d.image = [size, size];
         let baked = work.join(format!("h3_{size}.rs"));
         if !baked.exists() {
-            std::fs::write(&baked, fixshade::bake::bake(&d, "h3.npz").unwrap()).unwrap();
+            std::fs::write(
+                &baked,
+                fixshade::bake::bake(&d, "h3.npz", fixshade_core::Precision::Default).unwrap(),
+            )
+            .unwrap();
         }
         let (target, profile, machine, extra): (&str, &str, &[&str], &[&str]) =
             if cpu == "cortex-m0" {

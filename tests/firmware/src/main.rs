@@ -71,7 +71,7 @@ fn main() -> ! {
         },
         components: Components::ALL,
         culling: Culling::None,
-        precision: fixshade_core::Precision::Default,
+        precision: scene::PRECISION,
     };
     let cpu = if cfg!(feature = "m0") {
         "cortex-m0"
