@@ -183,6 +183,17 @@ pub const fn ceil_div(a: i64, b: i64) -> i64 {
     }
 }
 
+/// A xorshift64 generator for the sweeps in this crate's tests.
+#[cfg(test)]
+pub(crate) fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    }
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;
@@ -277,13 +288,7 @@ mod tests {
     #[test]
     fn normalize_q15_sweep() {
         let mut worst = 0.0f64;
-        let mut seed = 0x1234_5678_9abc_def0u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = xorshift(0x1234_5678_9abc_def0u64);
         for i in 0..200_000 {
             let mag = (i % 31) as u32 + 1; // magnitudes 2^1..2^31
             let mut c = || (next() as i64 >> (64 - mag)) as i32;
@@ -315,13 +320,7 @@ mod tests {
     #[test]
     fn normalize_q30_i64_sweep() {
         let mut worst = 0.0f64;
-        let mut seed = 0x0bad_cafe_dead_beefu64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = xorshift(0x0bad_cafe_dead_beefu64);
         for i in 0..100_000 {
             let mag = (i % 63) as u32 + 1;
             let mut c = || (next() as i64) >> (64 - mag);

@@ -134,13 +134,7 @@ mod tests {
     #[test]
     fn divide_sweep_worst_error() {
         let mut worst = 0.0f64;
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = crate::fixmath::xorshift(0x2545_f491_4f6c_dd1du64);
         for _ in 0..200_000 {
             // As the renderer does: the triangle's largest depth plane value d_max sets the
             // shift (d_max / 2^s below 2^15), and a pixel's d lies anywhere below d_max.

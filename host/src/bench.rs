@@ -150,6 +150,19 @@ pub const PRECISIONS: [(&str, fixshade_core::Precision); 3] = [
     ("affine", fixshade_core::Precision::Affine),
 ];
 
+/// The named configuration `name` (its table name and value), or an error listing the names.
+pub fn precision_named(name: &str) -> Result<(&'static str, fixshade_core::Precision), SceneError> {
+    PRECISIONS
+        .iter()
+        .find(|(p, _)| *p == name)
+        .copied()
+        .ok_or_else(|| {
+            SceneError(format!(
+                "--precision {name}: unknown (default, fast, affine)"
+            ))
+        })
+}
+
 /// One point of a sweep.
 #[derive(Clone, Debug, Serialize)]
 pub struct SweepPoint {

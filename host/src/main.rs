@@ -301,14 +301,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             height,
             precision,
         } => {
-            let &(_, pv) = fixshade::bench::PRECISIONS
-                .iter()
-                .find(|(p, _)| *p == precision)
-                .ok_or_else(|| {
-                    SceneError(format!(
-                        "--precision {precision}: unknown (default, fast, affine)"
-                    ))
-                })?;
+            let (_, pv) = fixshade::bench::precision_named(&precision)?;
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, width, height)?;
             let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv)?;
@@ -390,14 +383,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     .flat_map(|&(p, pv)| FIGURES.iter().map(move |&(s, sv)| (p, pv, s, sv)))
                     .collect()
             } else {
-                let &(p, pv) = fixshade::bench::PRECISIONS
-                    .iter()
-                    .find(|(p, _)| *p == precision)
-                    .ok_or_else(|| {
-                        SceneError(format!(
-                            "--precision {precision}: unknown (default, fast, affine, all)"
-                        ))
-                    })?;
+                let (p, pv) = fixshade::bench::precision_named(&precision)?;
                 let s = if shader == ShaderArg::Phong {
                     ("phong", Shading::Phong)
                 } else {
