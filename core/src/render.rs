@@ -113,14 +113,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         height: usize,
         scratch: &'a mut [ProjectedVertex],
     ) -> Result<Self, Error> {
-        let mut frame = Frame::check(
-            scene,
-            options,
-            width,
-            height,
-            scratch.len(),
-            BufferKind::Vertices,
-        )?;
+        let mut frame = Frame::check(scene, options, width, height, scratch.len())?;
         for (k, out) in scratch.iter_mut().enumerate() {
             *out = frame.vertex_stage(k);
         }
@@ -138,14 +131,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         height: usize,
         rows: &'a mut [u8],
     ) -> Result<Self, Error> {
-        let mut frame = Frame::check(
-            scene,
-            options,
-            width,
-            height,
-            rows.len(),
-            BufferKind::Vertices,
-        )?;
+        let mut frame = Frame::check(scene, options, width, height, rows.len())?;
         // Groups of 2^shift rows so that every row group fits 0..=254.
         let mut shift = 0;
         while (height >> shift) > 254 {
@@ -172,7 +158,6 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         width: usize,
         height: usize,
         scratch_len: usize,
-        buffer: BufferKind,
     ) -> Result<Self, Error> {
         let projection = Projection::new(&scene.lens, width, height)?;
         if scene.lights.len() > MAX_LIGHTS {
@@ -191,7 +176,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let n = scene.mesh.positions().len();
         if scratch_len != n {
             return Err(Error::BufferSize {
-                buffer,
+                buffer: BufferKind::Vertices,
                 expected: n,
                 actual: scratch_len,
             });
