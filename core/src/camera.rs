@@ -1,6 +1,6 @@
 //! Stage 2: the look-at camera and the pinhole projection.
 
-use crate::fixmath::normalize_q30_i64;
+use crate::fixmath::{div_i64_u32, div_u64_u32, normalize_q30_i64};
 use crate::scene::{Lens, Position, MAX_COORD, MAX_IMAGE_DIM};
 use crate::Error;
 
@@ -244,9 +244,18 @@ impl Projection {
     pub(crate) fn project(&self, c: [i32; 3]) -> [i32; 2] {
         let (x, y, z) = (c[0] as i64, c[1] as i64, c[2] as i64);
         // k x / z in Q.12 = (k x) / (z << 4) (k is Q16.16): k x < 2^61, z << 4 < 2^34.
-        let den = z << (16 - SUBPIXEL_BITS);
-        let sx = div_round(self.kx * x, den);
-        let sy = div_round(self.ky * y, den);
+        // Rounded to nearest, halves away from zero: (|k x| + 8 z) / (16 z), divided by 16 first
+        // (floor(n / (16 z)) = floor(floor(n / 16) / z)) so the divisor z is below 2^32.
+        const _: () = assert!(16 - SUBPIXEL_BITS == 4);
+        let r = |a: i64| {
+            let q = div_u64_u32((a.unsigned_abs() + 8 * z as u64) >> 4, z as u32) as i64;
+            if a < 0 {
+                -q
+            } else {
+                q
+            }
+        };
+        let (sx, sy) = (r(self.kx * x), r(self.ky * y));
         let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
         let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
         // |s| <= 2^26 and the centre below 2^24: the sums fit i32.
@@ -268,7 +277,10 @@ impl Projection {
         let dy = ((self.height as i64) << (SUBPIXEL_BITS - 1)) - (one * j + one / 2);
         // (dx / 2^12) / (k / 2^16) in Q.28 = dx 2^32 / k; |dx| < 2^27.
         let sh = RAY_FRACTION + 16 - SUBPIXEL_BITS;
-        [(dx << sh) / self.kx, (dy << sh) / self.ky]
+        [
+            div_i64_u32(dx << sh, self.kx as u32),
+            div_i64_u32(dy << sh, self.ky as u32),
+        ]
     }
 
     /// The change of the ray's x component from one pixel to the next (Q.28, `2^44 / kx`).
@@ -295,16 +307,6 @@ impl Projection {
         let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
         let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
         [(cx + sx) as i32, (cy - sy) as i32]
-    }
-}
-
-/// `a / b` rounded to nearest (halves away from zero), `b > 0`.
-#[inline]
-fn div_round(a: i64, b: i64) -> i64 {
-    if a >= 0 {
-        (a + b / 2) / b
-    } else {
-        -((-a + b / 2) / b)
     }
 }
 

@@ -172,14 +172,101 @@ pub fn powi_q30(x: u32, mut n: u32) -> u32 {
     acc as u32
 }
 
-/// `ceil(a / b)` for `b > 0`.
+/// `floor(n / d)` for `d > 0`, exact. Every division of the render path is a 64-bit dividend
+/// over a divisor below 2^32, so this one helper serves them all: on 64-bit targets it is the
+/// native division; on 32-bit ones (Cortex-M) it is [`div_u64_u32_narrow`], two or three 32-bit
+/// divisions instead of the 64-by-64 library call (about 250 instructions on a Cortex-M3).
+/// Both give the same quotient, so the pixels do not depend on the target.
 #[inline]
-pub const fn ceil_div(a: i64, b: i64) -> i64 {
-    let q = a.div_euclid(b);
-    if q * b == a {
+pub fn div_u64_u32(n: u64, d: u32) -> u64 {
+    #[cfg(target_pointer_width = "64")]
+    {
+        n / d as u64
+    }
+    #[cfg(not(target_pointer_width = "64"))]
+    {
+        div_u64_u32_narrow(n, d)
+    }
+}
+
+/// `floor(n / d)` for `d > 0` from 32-bit divisions only: the high word by `d`, then the
+/// remainder and the low word by long division in base 2^16 with a normalized divisor
+/// (Knuth's algorithm D, as in Hacker's Delight's `divlu`). Exact for every `n` and `d > 0`.
+pub fn div_u64_u32_narrow(n: u64, d: u32) -> u64 {
+    let (hi, lo) = ((n >> 32) as u32, n as u32);
+    let (q_hi, r_hi) = (hi / d, hi % d);
+    ((q_hi as u64) << 32) | div_u64_by_u32_below(r_hi, lo, d) as u64
+}
+
+/// `(u1 2^32 + u0) / v` for `u1 < v` (so the quotient fits 32 bits).
+fn div_u64_by_u32_below(u1: u32, u0: u32, v: u32) -> u32 {
+    if u1 == 0 {
+        return u0 / v;
+    }
+    const B: u32 = 1 << 16;
+    // Normalize: v's top bit set (s < 32 since v > u1 >= 1); u shifted alike (no overflow out of
+    // the 64 bits, because u1 < v).
+    let s = v.leading_zeros();
+    let v = v << s;
+    let (vn1, vn0) = (v >> 16, v & 0xffff);
+    let un32 = (u1 << s) | if s == 0 { 0 } else { u0 >> (32 - s) };
+    let un10 = u0 << s;
+    let (un1, un0) = (un10 >> 16, un10 & 0xffff);
+    // One base-2^16 digit: estimate from the top two digits, correct at most twice.
+    let digit = |un: u32, next: u32| -> u32 {
+        let mut q = un / vn1;
+        let mut rhat = un - q * vn1; // < vn1 < 2^16
+        while q >= B || q * vn0 > (rhat << 16 | next) {
+            q -= 1;
+            rhat += vn1;
+            if rhat >= B {
+                break;
+            }
+        }
         q
+    };
+    let q1 = digit(un32, un1);
+    // The partial remainder (below v) in wrapping arithmetic: the true value fits 32 bits.
+    let un21 = (un32 << 16)
+        .wrapping_add(un1)
+        .wrapping_sub(q1.wrapping_mul(v));
+    let q0 = digit(un21, un0);
+    q1 << 16 | q0
+}
+
+/// `a / b` rounded toward zero (Rust's `/` on `i64`), for `b > 0` and `a > i64::MIN`.
+#[inline]
+pub fn div_i64_u32(a: i64, b: u32) -> i64 {
+    let q = div_u64_u32(a.unsigned_abs(), b) as i64; // |a| / b < 2^63
+    if a < 0 {
+        -q
     } else {
-        q + 1
+        q
+    }
+}
+
+/// `floor(a / b)` for `b > 0`.
+#[inline]
+pub fn floor_div(a: i64, b: u32) -> i64 {
+    if a >= 0 {
+        div_u64_u32(a as u64, b) as i64
+    } else {
+        -(ceil_div(-a, b))
+    }
+}
+
+/// `ceil(a / b)` for `b > 0` and `a > i64::MIN`.
+#[inline]
+pub fn ceil_div(a: i64, b: u32) -> i64 {
+    if a > 0 {
+        let q = div_u64_u32(a as u64, b) as i64;
+        if q * b as i64 == a {
+            q
+        } else {
+            q + 1
+        }
+    } else {
+        -(div_u64_u32(a.unsigned_abs(), b) as i64)
     }
 }
 
@@ -368,5 +455,54 @@ mod tests {
         assert_eq!(ceil_div(6, 2), 3);
         assert_eq!(ceil_div(-6, 2), -3);
         assert_eq!(ceil_div(0, 5), 0);
+        assert_eq!(floor_div(-7, 2), -4);
+        assert_eq!(floor_div(-6, 2), -3);
+        assert_eq!(floor_div(7, 2), 3);
+        assert_eq!(div_i64_u32(-7, 2), -3);
+        assert_eq!(div_i64_u32(-(1 << 62), 3), -(1 << 62) / 3);
+    }
+
+    /// The 32-bit-only division against the native one: edges of both operands, every
+    /// normalization shift, and random operands of every bit length.
+    #[test]
+    fn narrow_division_is_exact() {
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
+        let edges = [
+            0u64,
+            1,
+            2,
+            0xffff,
+            0x1_0000,
+            0xffff_ffff,
+            1 << 32,
+            u64::MAX,
+            u64::MAX - 1,
+        ];
+        let mut cases: std::vec::Vec<(u64, u32)> = std::vec::Vec::new();
+        for &n in &edges {
+            for d in [
+                1u32,
+                2,
+                3,
+                0xffff,
+                0x1_0000,
+                0x1_0001,
+                0x8000_0000,
+                u32::MAX,
+            ] {
+                cases.push((n, d));
+            }
+        }
+        for _ in 0..1_000_000 {
+            let n = next() >> (next() % 64);
+            let d = ((next() >> (next() % 64)) as u32).max(1);
+            cases.push((n, d));
+            // Quotients whose digit estimates need correcting: n just below a multiple of d.
+            let m = (d as u64).wrapping_mul(next() >> 32);
+            cases.push((m.wrapping_sub(1), d));
+        }
+        for (n, d) in cases {
+            assert_eq!(div_u64_u32_narrow(n, d), n / d as u64, "{n} / {d}");
+        }
     }
 }

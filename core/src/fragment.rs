@@ -30,7 +30,7 @@ pub(crate) fn value(acc: &[i64], k: usize) -> i32 {
 fn divide<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M] {
     let d = acc[0].max(1) as u64; // below 2^55
     let e = crate::fixmath::bit_length(d).saturating_sub(30);
-    let r = (1u64 << 46) / (d >> e).max(1); // (2^16, 2^17] once normalized
+    let r = crate::fixmath::div_u64_u32(1 << 46, (d >> e).max(1) as u32); // (2^16, 2^17] once normalized
     ks.map(|k| {
         let a = (acc[k].max(0) as u64) >> e;
         // a d / 2^s divided by d: (a >> e) r / 2^(46 - s), s <= 16.

@@ -14,7 +14,7 @@
 //! a pixel is drawn, even when a sliver's gradient is huge.
 
 use crate::camera::SUBPIXEL_BITS;
-use crate::fixmath::{bit_length, ceil_div};
+use crate::fixmath::{bit_length, ceil_div, div_u64_u32, floor_div};
 
 /// Fraction bits of the plane accumulators.
 pub(crate) const PLANE_FRACTION: u32 = 24;
@@ -32,9 +32,11 @@ pub(crate) struct RasterVertex<const N: usize> {
 }
 
 /// Interpolation planes: the accumulator at pixel `(i, j)` is
-/// `base + i * step_x + j * step_y` (wrapping).
+/// `base + (i - origin.0) * step_x + (j - origin.1) * step_y` (wrapping), with the origin the
+/// pixel that holds the first vertex.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Planes<const N: usize> {
+    pub origin: (i64, i64),
     pub base: [i64; N],
     pub step_x: [i64; N],
     pub step_y: [i64; N],
@@ -44,11 +46,12 @@ impl<const N: usize> Planes<N> {
     /// The accumulators at the centre of pixel `(i, j)`.
     #[inline]
     pub fn at(&self, i: i64, j: i64) -> [i64; N] {
+        let (di, dj) = (i - self.origin.0, j - self.origin.1);
         let mut acc = [0; N];
         for k in 0..N {
             acc[k] = self.base[k]
-                .wrapping_add(self.step_x[k].wrapping_mul(i))
-                .wrapping_add(self.step_y[k].wrapping_mul(j));
+                .wrapping_add(self.step_x[k].wrapping_mul(di))
+                .wrapping_add(self.step_y[k].wrapping_mul(dj));
         }
         acc
     }
@@ -63,6 +66,12 @@ pub(crate) fn signed_area<const N: usize>(v: &[RasterVertex<N>; 3]) -> i64 {
 }
 
 /// The planes through the three vertices' values; `None` for a zero-area triangle.
+///
+/// Each gradient is `a / det` per Q.12 unit for a plane's `a` (below 2^61) and the doubled area
+/// `det` (below 2^57), computed from 32-bit mantissas: `|det|` to [2^31, 2^32) with
+/// `r = (2^63 - 1) / mantissa`, and `|a|` to below 2^32, so their product fits `u64` (one
+/// 32 x 32-bit multiply on a Cortex-M3). Relative error below 2^-30 per gradient, and each step
+/// is truncated to 2^-24 of a unit per pixel.
 pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<N>> {
     let det = signed_area(v);
     if det == 0 {
@@ -71,13 +80,36 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let (x0, y0) = (v[0].x as i64, v[0].y as i64);
     let (dx1, dy1) = (v[1].x as i64 - x0, v[1].y as i64 - y0);
     let (dx2, dy2) = (v[2].x as i64 - x0, v[2].y as i64 - y0);
-    // 1/|det| as a mantissa: |det| >> s in [2^30, 2^31) when s > 0, and r = 2^62 / that
-    // (>= 2^31): 31 significant bits. |det| < 2^57, so s <= 26.
-    let sign = det.signum();
     let d = det.unsigned_abs();
-    let s = bit_length(d).saturating_sub(31);
-    let r = ((1u64 << 62) / (d >> s)) as i128;
+    // |det| = m 2^e with m in [2^31, 2^32) (e may be negative); 1/|det| = r 2^-(63 + e).
+    let e = bit_length(d) as i32 - 32;
+    let m = if e >= 0 { d >> e } else { d << -e } as u32;
+    let r = div_u64_u32(u64::MAX >> 1, m); // (2^31, 2^32)
+                                           // A gradient a / det in Q.24 per pixel: a 2^(12 + 24) / det.
+    let gradient = |a: i64| -> i64 {
+        let ta = bit_length(a.unsigned_abs()).saturating_sub(32);
+        let prod = (((a.unsigned_abs() >> ta) * r as u64) >> 1) as i64; // < 2^63
+                                                                        // a 2^36 / det = prod 2^(1 + ta + 36 - 63 - e).
+        let sh = ta as i32 - 26 - e;
+        let g = if sh >= 64 {
+            0 // a multiple of 2^64
+        } else if sh >= 0 {
+            prod << sh // huge gradients, kept modulo 2^64 (see the module)
+        } else {
+            prod >> (-sh).min(63)
+        };
+        if (a < 0) != (det < 0) {
+            g.wrapping_neg()
+        } else {
+            g
+        }
+    };
+    // The origin: the pixel holding vertex 0; (ox, oy) is that vertex's offset from the pixel's
+    // centre, in [-1/2, 1/2) pixel (Q.12).
+    let origin = (x0 >> SUBPIXEL_BITS, y0 >> SUBPIXEL_BITS);
+    let (ox, oy) = (x0 - (origin.0 * ONE + HALF), y0 - (origin.1 * ONE + HALF));
     let mut p = Planes {
+        origin,
         base: [0; N],
         step_x: [0; N],
         step_y: [0; N],
@@ -88,20 +120,17 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         let dv2 = v[2].values[k] as i64 - v0;
         // dv/dx = a / det and dv/dy = b / det per Q.12 unit; differences of coordinates are
         // below 2^28, so |a|, |b| < 2^61.
-        let a = sign * (dv1 * dy2 - dv2 * dy1);
-        let b = sign * (dv2 * dx1 - dv1 * dx2);
-        let (ar, br) = (a as i128 * r, b as i128 * r); // < 2^123
-                                                       // Per pixel (2^12 units) with F fraction bits: (a r) 2^(12 + F) / 2^(62 + s).
-        let sh_step = 62 + s - SUBPIXEL_BITS - PLANE_FRACTION;
-        p.step_x[k] = (ar >> sh_step) as i64;
-        p.step_y[k] = (br >> sh_step) as i64;
-        // At pixel (0, 0)'s centre: v0 2^F + (a (h - x0) + b (h - y0)) 2^F / det (h: half a
-        // pixel), exact modulo 2^(128 - sh) >= 2^64 (sh <= 64) with wrapping i128 products.
-        let sh_base = 62 + s - PLANE_FRACTION;
-        let t = ar
-            .wrapping_mul((HALF - x0) as i128)
-            .wrapping_add(br.wrapping_mul((HALF - y0) as i128));
-        p.base[k] = (v0 << PLANE_FRACTION).wrapping_add((t >> sh_base) as i64);
+        let sx = gradient(dv1 * dy2 - dv2 * dy1);
+        let sy = gradient(dv2 * dx1 - dv1 * dx2);
+        p.step_x[k] = sx;
+        p.step_y[k] = sy;
+        // At the origin's centre, -(ox, oy) from vertex 0: v0 2^F - (sx ox + sy oy) / 2^12, with
+        // the steps shifted first so the wrapping products stay exact modulo 2^64 (an error
+        // below 2^12 in the accumulator, 2^-12 of a unit).
+        let t = (sx >> SUBPIXEL_BITS)
+            .wrapping_mul(ox)
+            .wrapping_add((sy >> SUBPIXEL_BITS).wrapping_mul(oy));
+        p.base[k] = (v0 << PLANE_FRACTION).wrapping_sub(t);
     }
     Some(p)
 }
@@ -123,17 +152,21 @@ impl Edge {
         let dy = yb - ya; // (0, 2^28)
         let dx = xb - xa; // |dx| < 2^28
         let den = ONE * dy; // < 2^40
-                            // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half a
-                            // pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below 2^56.
+                            // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half
+                            // a pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below
+                            // 2^56. In pixels that is num / den, and ceil(num / (dy 2^12)) = ceil(ceil(num / dy)
+                            // / 2^12): every division has a divisor below 2^32.
         let num = (xa - HALF) * dy + (ONE * j + HALF - ya) * dx;
-        let first = ceil_div(num, den);
-        let step = ONE * dx;
+        let first = ceil_div(ceil_div(num, dy as u32), ONE as u32);
+        // The step ONE dx over den is dx over dy: quotient floor(dx / dy), remainder ONE times
+        // dx mod dy.
+        let step_q = floor_div(dx, dy as u32);
         Edge {
             first,
             rem: first * den - num,
             den,
-            step_q: step.div_euclid(den),
-            step_r: step.rem_euclid(den),
+            step_q,
+            step_r: ONE * (dx - step_q * dy),
         }
     }
 
@@ -151,7 +184,7 @@ impl Edge {
 /// First row whose centre is at or below `y` (Q.12).
 #[inline]
 fn first_row(y: i64) -> i64 {
-    ceil_div(y - HALF, ONE)
+    ceil_div(y - HALF, ONE as u32)
 }
 
 /// Fills a triangle: calls `span(j, i0, i1)` for each row `j` in `rows` with a non-empty run of

@@ -3,7 +3,7 @@
 
 use crate::camera::{Camera, Projection, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION};
-use crate::fixmath::bit_length;
+use crate::fixmath::{bit_length, div_u64_u32};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex};
@@ -448,7 +448,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             let mut d_max = 0i64;
             for (r, v) in rv.iter_mut().zip(poly.iter()) {
                 let d = if clipped == 0 {
-                    (DEPTH_ONE << p) / (v.cam[2] >> CAM_FRACTION).max(1) // < 2^61
+                    // z in [1, 2^30): a divisor below 2^32.
+                    div_u64_u32(
+                        (DEPTH_ONE as u64) << p,
+                        (v.cam[2] >> CAM_FRACTION).max(1) as u32,
+                    ) as i64
                 } else {
                     (((DEPTH_ONE as i128) << (p + CAM_FRACTION)) / (v.cam[2] as i128).max(1)) as i64
                 };
