@@ -389,18 +389,27 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             if pv[0].outcode & pv[1].outcode & pv[2].outcode != 0 {
                 continue; // wholly outside one plane
             }
-            // Rows of the band this triangle can touch (screen y is known when unclipped).
             let clipped = pv[0].outcode | pv[1].outcode | pv[2].outcode;
+            let corner = attrs.corners(self, idx, &pv);
             if clipped == 0 {
-                let (y_min, y_max) = pv.iter().fold((i32::MAX, i32::MIN), |(a, b), v| {
-                    (a.min(v.screen[1]), b.max(v.screen[1]))
-                });
-                let one = crate::raster::ONE;
-                if (y_max as i64) < band.start * one || (y_min as i64) >= band.end * one {
+                // The common case: no clipping, screen positions and whole depths known.
+                let screen = [pv[0].screen, pv[1].screen, pv[2].screen];
+                if !covers_centre(&screen, &band, width) {
                     continue;
                 }
+                let mut rv = [0, 1, 2].map(|k| RasterVertex {
+                    x: screen[k][0],
+                    y: screen[k][1],
+                    values: [0; N],
+                });
+                let z = [0, 1, 2].map(|k| (pv[k].cam[2] as i64) << CAM_FRACTION);
+                let scale = self.plane_values(&mut rv, &z, &corner);
+                if self.options.culling == Culling::BackFaces && signed_area(&rv) >= 0 {
+                    continue;
+                }
+                self.fill(&rv, &band, width, scale, &mut span);
+                continue;
             }
-            let corner = attrs.corners(self, idx, &pv);
             let mut poly: Polygon<K> = Polygon::new();
             for k in 0..3 {
                 let _ = poly.push(ClipVertex {
@@ -408,73 +417,27 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     attrs: corner[k],
                 });
             }
-            let screen: [[i32; 2]; 3];
-            let poly = if clipped == 0 {
-                screen = [pv[0].screen, pv[1].screen, pv[2].screen];
-                poly
-            } else {
-                screen = [[0; 2]; 3];
-                clip_polygon(&poly, clipped, &self.projection, near)
-            };
+            let poly = clip_polygon(&poly, clipped, &self.projection, near);
             if poly.len() < 3 {
                 continue;
             }
             let mut rv: heapless::Vec<RasterVertex<N>, { crate::clip::MAX_POLYGON }> =
                 heapless::Vec::new();
-            for (k, v) in poly.iter().enumerate() {
-                let s = if clipped == 0 {
-                    screen[k]
-                } else {
-                    self.projection.project_q16(v.cam)
-                };
+            let mut z: heapless::Vec<i64, { crate::clip::MAX_POLYGON }> = heapless::Vec::new();
+            let mut attrs_k: heapless::Vec<[i32; K], { crate::clip::MAX_POLYGON }> =
+                heapless::Vec::new();
+            for v in poly.iter() {
+                let s = self.projection.project_q16(v.cam);
+                // Capacities equal the polygon's: the pushes cannot fail.
                 let _ = rv.push(RasterVertex {
                     x: s[0],
                     y: s[1],
                     values: [0; N],
                 });
+                let _ = z.push(v.cam[2]);
+                let _ = attrs_k.push(v.attrs);
             }
-            // Depth: d = DEPTH_ONE 2^p / z with 2^p <= the nearest corner's z (all z >= near >= 1
-            // after clipping), so d <= 2^30 at every corner and the drawn pixels' 1/z is
-            // d / (2^30 2^p): the depth key (see `depth_key`) needs only p.
-            // Unclipped corners have whole z (an exact i64 division); clipped ones keep their
-            // fraction (i128: 2^(30 + p + 16) < 2^77).
-            let z_near = poly
-                .iter()
-                .map(|v| v.cam[2] >> CAM_FRACTION)
-                .min()
-                .unwrap_or(1)
-                .max(1);
-            let p = 63 - (z_near as u64).leading_zeros(); // 2^p <= z_near < 2^(p+1), p <= 30
-            let mut d_max = 0i64;
-            for (r, v) in rv.iter_mut().zip(poly.iter()) {
-                let d = if clipped == 0 {
-                    // z in [1, 2^30): a divisor below 2^32.
-                    div_u64_u32(
-                        (DEPTH_ONE as u64) << p,
-                        (v.cam[2] >> CAM_FRACTION).max(1) as u32,
-                    ) as i64
-                } else {
-                    (((DEPTH_ONE as i128) << (p + CAM_FRACTION)) / (v.cam[2] as i128).max(1)) as i64
-                };
-                r.values[0] = d.min(DEPTH_ONE) as i32;
-                d_max = d_max.max(d.min(DEPTH_ONE));
-            }
-            // Attributes times the perspective weight d / 2^s, rounded: the weight keeps its
-            // fraction. With s = bitlen(d_max) - 15, d / 2^s < 2^15 and |a| <= 2^16, so every
-            // value is below 2^31; the pixel divides by the depth plane (see `fragment`).
-            let s = bit_length(d_max as u64).saturating_sub(WEIGHT_BITS);
-            let affine = self.options.precision == Precision::Affine;
-            for (r, v) in rv.iter_mut().zip(poly.iter()) {
-                let d = r.values[0] as i64;
-                for k in 0..K {
-                    r.values[1 + k] = if affine {
-                        v.attrs[k] // screen-space affine: the attribute itself
-                    } else {
-                        let aw = v.attrs[k] as i64 * d; // < 2^46
-                        ((aw + ((1i64 << s) >> 1)) >> s) as i32
-                    };
-                }
-            }
+            let scale = self.plane_values(&mut rv, &z, &attrs_k);
             // Culling by the polygon's orientation on screen (its area is the fan's sum).
             let fan = |i: usize| [rv[0], rv[i], rv[i + 1]];
             if self.options.culling == Culling::BackFaces {
@@ -484,20 +447,113 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 }
             }
             for i in 1..rv.len() - 1 {
-                let t = fan(i);
-                if let Some(planes_t) = planes(&t) {
-                    let scale = Scale {
-                        depth_exp: p,
-                        weight_shift: s,
-                    };
-                    fill_triangle(&t, band.clone(), width, |j, i0, i1| {
-                        span(&planes_t, j, i0, i1, scale)
-                    });
-                }
+                self.fill(&fan(i), &band, width, scale, &mut span);
             }
         }
     }
+
+    /// Sets the interpolated values of a polygon's vertices (camera depths `z` in Q.16 after
+    /// clipping, at least the near plane, and attributes `attrs`): the depth plane, then each
+    /// attribute times the perspective weight. Returns the planes' scale.
+    #[inline]
+    fn plane_values<const K: usize, const N: usize>(
+        &self,
+        rv: &mut [RasterVertex<N>],
+        z: &[i64],
+        attrs: &[[i32; K]],
+    ) -> Scale {
+        // Depth: d = DEPTH_ONE 2^p / z with 2^p <= the nearest corner's z (all z >= near >= 1
+        // after clipping), so d <= 2^30 at every corner and the drawn pixels' 1/z is
+        // d / (2^30 2^p): the depth key (see `depth_key`) needs only p.
+        let z_near = z
+            .iter()
+            .map(|&z| z >> CAM_FRACTION)
+            .min()
+            .unwrap_or(1)
+            .max(1);
+        let p = 63 - (z_near as u64).leading_zeros(); // 2^p <= z_near < 2^(p+1), p <= 30
+        let mut d_max = 0i64;
+        for (r, &z) in rv.iter_mut().zip(z) {
+            let d = depth_value(z, p).min(DEPTH_ONE);
+            r.values[0] = d as i32;
+            d_max = d_max.max(d);
+        }
+        // Attributes times the perspective weight d / 2^s, rounded: the weight keeps its
+        // fraction. With s = bitlen(d_max) - 15, d / 2^s < 2^15 and |a| <= 2^16, so every
+        // value is below 2^31; the pixel divides by the depth plane (see `fragment`).
+        let s = bit_length(d_max as u64).saturating_sub(WEIGHT_BITS);
+        let affine = self.options.precision == Precision::Affine;
+        for (r, a) in rv.iter_mut().zip(attrs) {
+            let d = r.values[0] as i64;
+            for k in 0..K {
+                r.values[1 + k] = if affine {
+                    a[k] // screen-space affine: the attribute itself
+                } else {
+                    let aw = a[k] as i64 * d; // < 2^46
+                    ((aw + ((1i64 << s) >> 1)) >> s) as i32
+                };
+            }
+        }
+        Scale {
+            depth_exp: p,
+            weight_shift: s,
+        }
+    }
+
+    /// Fills one triangle of the band through its planes.
+    #[inline]
+    fn fill<const N: usize>(
+        &self,
+        t: &[RasterVertex<N>; 3],
+        band: &Range<i64>,
+        width: i64,
+        scale: Scale,
+        span: &mut impl FnMut(&Planes<N>, i64, i64, i64, Scale),
+    ) {
+        if let Some(planes_t) = planes(t) {
+            fill_triangle(t, band.clone(), width, |j, i0, i1| {
+                span(&planes_t, j, i0, i1, scale)
+            });
+        }
+    }
 }
+
+/// The depth plane's value `floor(DEPTH_ONE 2^p / z)` at a corner of camera depth `z` (Q.16,
+/// at least 1) for the triangle's exponent `p <= 30`. A whole depth below 2^32 (every unclipped
+/// corner) takes a 64-by-32-bit division; a clipped corner keeps its fraction in `i128`
+/// (2^(30 + p + 16) < 2^77). Both give the same quotient for the same depth.
+#[inline]
+fn depth_value(z: i64, p: u32) -> i64 {
+    let whole = z >> CAM_FRACTION;
+    if z & ((1 << CAM_FRACTION) - 1) == 0 && (1..1 << 32).contains(&whole) {
+        div_u64_u32((DEPTH_ONE as u64) << p, whole as u32) as i64 // < 2^61
+    } else {
+        (((DEPTH_ONE as i128) << (p + CAM_FRACTION)) / (z as i128).max(1)) as i64
+    }
+}
+
+/// Whether an unclipped triangle's bounding box holds a pixel centre of the band: the cheap
+/// test that skips the many triangles of a dense mesh that cover no pixel, before any setup.
+#[inline]
+fn covers_centre(screen: &[[i32; 2]; 3], band: &Range<i64>, width: i64) -> bool {
+    let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
+    for s in screen {
+        for c in 0..2 {
+            lo[c] = lo[c].min(s[c]);
+            hi[c] = hi[c].max(s[c]);
+        }
+    }
+    // The first centre at or after lo, in pixels: ceil((lo - 1/2) / 1) in Q.12; a centre lies
+    // in [lo, hi) along each axis (the fill rule draws none at the far edge), within the band.
+    let first = |v: i32| ((v as i64 - HALF_PIXEL + ONE_PIXEL - 1) >> SUBPIXEL_BITS).max(0);
+    let (i0, j0) = (first(lo[0]), first(lo[1]).max(band.start));
+    let i_end = (first(hi[0])).min(width);
+    let j_end = first(hi[1]).min(band.end);
+    i0 < i_end && j0 < j_end
+}
+
+const ONE_PIXEL: i64 = 1 << SUBPIXEL_BITS;
+const HALF_PIXEL: i64 = ONE_PIXEL / 2;
 
 /// The band being drawn.
 struct Target<'b, C> {
