@@ -85,12 +85,12 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let e = bit_length(d) as i32 - 32;
     let m = if e >= 0 { d >> e } else { d << -e } as u32;
     let r = div_u64_u32(u64::MAX >> 1, m) as u32; // (2^31, 2^32)
-                                           // A gradient a / det in Q.24 per pixel: a 2^(12 + 24) / det.
+                                                  // A gradient a / det in Q.24 per pixel: a 2^(12 + 24) / det.
     let gradient = |a: i64| -> i64 {
         let ta = bit_length(a.unsigned_abs()).saturating_sub(32);
         let a_m = (a.unsigned_abs() >> ta) as u32; // below 2^32
         let prod = ((a_m as u64 * r as u64) >> 1) as i64; // < 2^63
-                                                                        // a 2^36 / det = prod 2^(1 + ta + 36 - 63 - e).
+                                                          // a 2^36 / det = prod 2^(1 + ta + 36 - 63 - e).
         let sh = ta as i32 - 26 - e;
         let g = if sh >= 64 {
             0 // a multiple of 2^64

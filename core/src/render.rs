@@ -225,22 +225,31 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
     }
 
-    /// Whether a triangle can reach rows `band`, from the row groups alone (streaming frames).
+    /// The row groups of `band` (inclusive) for [`Frame::may_reach`]: all of them for a cached
+    /// frame.
+    fn band_groups(&self, band: &Range<i64>) -> (u8, u8) {
+        match self.vertices {
+            Vertices::Cached(_) => (0, ROW_UNKNOWN),
+            Vertices::Rows { shift, .. } => (
+                (band.start >> shift).min(254) as u8,
+                ((band.end - 1) >> shift).min(254) as u8,
+            ),
+        }
+    }
+
+    /// Whether a triangle can reach the row groups `groups` of a band, from its corners' row
+    /// groups alone (streaming frames). A corner in row `r` (the floor of its screen y) bounds
+    /// the rows whose centres the triangle covers to `[r_min, r_max]`, so a triangle whose
+    /// groups miss the band's draws nothing there. A corner that needs clipping
+    /// (`ROW_UNKNOWN`, above every group) always passes.
     #[inline]
-    fn may_reach(&self, idx: [usize; 3], band: &Range<i64>) -> bool {
+    fn may_reach(&self, idx: [usize; 3], groups: (u8, u8)) -> bool {
         match self.vertices {
             Vertices::Cached(_) => true,
-            Vertices::Rows { rows, shift } => {
-                let r = idx.map(|i| rows[i]);
-                if r.contains(&ROW_UNKNOWN) {
-                    return true;
-                }
-                let (lo, hi) = (
-                    r[0].min(r[1]).min(r[2]) as i64,
-                    r[0].max(r[1]).max(r[2]) as i64,
-                );
-                // Rows lo << shift up to (hi + 1) << shift (exclusive), one more for rounding.
-                (lo << shift) <= band.end && ((hi + 1) << shift) + 1 >= band.start
+            Vertices::Rows { rows, .. } => {
+                let (a, b, c) = (rows[idx[0]], rows[idx[1]], rows[idx[2]]);
+                let hi = a.max(b).max(c);
+                hi == ROW_UNKNOWN || (a.min(b).min(c) <= groups.1 && hi >= groups.0)
             }
         }
     }
@@ -374,6 +383,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mesh = &self.scene.mesh;
         let near = self.scene.camera.near();
         let triangles = mesh.triangles();
+        let groups = self.band_groups(&band);
         for n in 0..triangles.len() {
             // Mesh order, or the sorted order's low halves (triangle indices, below the count).
             let t = match self.order.get(n) {
@@ -382,7 +392,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             };
             let tri = &triangles[t];
             let idx = [tri[0].index(), tri[1].index(), tri[2].index()];
-            if !self.may_reach(idx, &band) {
+            if !self.may_reach(idx, groups) {
                 continue;
             }
             let pv = idx.map(|i| self.vertex(i));

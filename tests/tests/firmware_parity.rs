@@ -55,8 +55,9 @@ fn fnv(pixels: &[Rgb565]) -> u64 {
     h
 }
 
-/// The host core's hash of the scene at `size`.
-fn host_hash(desc: &fixshade::SceneDesc, shading: Shading) -> u64 {
+/// The host core's hash of the scene at `size`, drawn as the firmware draws it: front to back
+/// for full frames (Cortex-M3), mesh order for streamed bands (Cortex-M0).
+fn host_hash(desc: &fixshade::SceneDesc, shading: Shading, sorted: bool) -> u64 {
     let core = fixshade::CoreScene::from_desc(desc).unwrap();
     let s = core.scene().unwrap();
     let o = Options {
@@ -66,7 +67,12 @@ fn host_hash(desc: &fixshade::SceneDesc, shading: Shading) -> u64 {
         precision: fixshade_core::Precision::Default,
     };
     let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
-    let frame = Frame::new(&s, o, core.width, core.height, &mut scratch).unwrap();
+    let mut order = vec![0u64; core.triangles.len()];
+    let frame = if sorted {
+        Frame::new_sorted(&s, o, core.width, core.height, &mut scratch, &mut order).unwrap()
+    } else {
+        Frame::new(&s, o, core.width, core.height, &mut scratch).unwrap()
+    };
     let mut colors = vec![Rgb565::new(0, 0, 0); core.width * core.height];
     let mut depth = vec![0u32; core.width * core.height];
     frame.render(&mut colors, &mut depth).unwrap();
@@ -217,7 +223,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         } else {
             Shading::Gouraud
         };
-        let want = host_hash(&d, shading);
+        let want = host_hash(&d, shading, mode == "full");
         if want != hash {
             failures.push(format!(
                 "{cpu} {shader} {size}x{size} {mode}: firmware {hash:016x}, host {want:016x}"

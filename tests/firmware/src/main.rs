@@ -144,12 +144,17 @@ fn full_frame(
     static SCRATCH: Mutex<RefCell<[fixshade_core::ProjectedVertex; scene::VERTICES]>> = Mutex::new(
         RefCell::new([fixshade_core::ProjectedVertex::ZERO; scene::VERTICES]),
     );
+    // Front-to-back order (8 bytes per triangle): hidden fragments fail the depth test before
+    // they are shaded.
+    static ORDER: Mutex<RefCell<[u64; scene::TRIANGLES_LEN]>> =
+        Mutex::new(RefCell::new([0; scene::TRIANGLES_LEN]));
     cortex_m::interrupt::free(|cs| {
         let mut colors = store::COLORS.borrow(cs).borrow_mut();
         let mut depth = store::DEPTH.borrow(cs).borrow_mut();
         let mut scratch = SCRATCH.borrow(cs).borrow_mut();
+        let mut order = ORDER.borrow(cs).borrow_mut();
         probe_start();
-        let frame = Frame::new(scene, options, W, H, &mut scratch[..])?;
+        let frame = Frame::new_sorted(scene, options, W, H, &mut scratch[..], &mut order[..])?;
         frame.render(&mut colors[..], &mut depth[..])?;
         probe_stop();
         Ok(fnv(FNV_OFFSET, &colors[..]))
