@@ -400,7 +400,6 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 continue; // wholly outside one plane
             }
             let clipped = pv[0].outcode | pv[1].outcode | pv[2].outcode;
-            let corner = attrs.corners(self, idx, &pv);
             if clipped == 0 {
                 // The common case: no clipping, screen positions and whole depths known.
                 let screen = [pv[0].screen, pv[1].screen, pv[2].screen];
@@ -412,14 +411,15 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     y: screen[k][1],
                     values: [0; N],
                 });
-                let z = [0, 1, 2].map(|k| (pv[k].cam[2] as i64) << CAM_FRACTION);
-                let scale = self.plane_values(&mut rv, &z, &corner);
                 if self.options.culling == Culling::BackFaces && signed_area(&rv) >= 0 {
                     continue;
                 }
+                let z = [0, 1, 2].map(|k| (pv[k].cam[2] as i64) << CAM_FRACTION);
+                let scale = self.plane_values(&mut rv, &z, &attrs.corners(self, idx, &pv));
                 self.fill(&rv, &band, width, scale, &mut span);
                 continue;
             }
+            let corner = attrs.corners(self, idx, &pv);
             let mut poly: Polygon<K> = Polygon::new();
             for k in 0..3 {
                 let _ = poly.push(ClipVertex {

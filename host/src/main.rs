@@ -94,6 +94,12 @@ enum Command {
         /// triangles at 512x512) or `size` (the scene at 128x128 to 2048x2048).
         #[arg(long, value_name = "triangles|size")]
         growth: Option<String>,
+        /// Image width (default: the scene's).
+        #[arg(long)]
+        width: Option<usize>,
+        /// Image height (default: the scene's).
+        #[arg(long)]
+        height: Option<usize>,
     },
     /// Write a scene as a no_std Rust module of core-typed static data, for firmware.
     Bake {
@@ -336,13 +342,16 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             precision,
             plot,
             growth,
+            width,
+            height,
         } => {
             if frames == 0 || threads == 0 {
                 return Err(SceneError(
                     "--frames and --threads must be at least 1".into(),
                 ));
             }
-            let desc = load(scene.as_ref())?;
+            let mut desc = load(scene.as_ref())?;
+            resize(&mut desc, width, height)?;
             if let Some(what) = growth {
                 if what != "triangles" && what != "size" {
                     return Err(SceneError(format!(
