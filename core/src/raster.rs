@@ -158,6 +158,13 @@ impl Edge {
                             // 2^56. In pixels that is num / den, and ceil(num / (dy 2^12)) = ceil(ceil(num / dy)
                             // / 2^12): every division has a divisor below 2^32.
         let num = (xa - HALF) * dy + (ONE * j + HALF - ya) * dx;
+        #[cfg(target_pointer_width = "64")]
+        let first = {
+            // One native division: the same value.
+            let q = num.div_euclid(den);
+            q + (q * den != num) as i64
+        };
+        #[cfg(not(target_pointer_width = "64"))]
         let first = ceil_div(ceil_div(num, dy as u32), ONE as u32);
         // The step ONE dx over den is dx over dy: quotient floor(dx / dy), remainder ONE times
         // dx mod dy.
