@@ -249,11 +249,8 @@ impl Projection {
         const _: () = assert!(16 - SUBPIXEL_BITS == 4);
         let r = |a: i64| {
             let q = div_u64_u32((a.unsigned_abs() + 8 * z as u64) >> 4, z as u32) as i64;
-            if a < 0 {
-                -q
-            } else {
-                q
-            }
+            let m = a >> 63; // the sign without a branch: 0 or -1
+            (q ^ m) - m
         };
         let (sx, sy) = (r(self.kx * x), r(self.ky * y));
         let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
