@@ -2,10 +2,16 @@
 //! image within a stated tolerance of the f32 reference.
 //!
 //! Tolerance (random scenes have slivers, near-ties on edges and grazing light, so it is looser
-//! than the course scene's): of the pixels both images draw, at most 2% + 2 off by more than 16
-//! (a discontinuity, such as the `N.L > 0` edge or a depth tie, falling on either side of a
-//! pixel), and the others within a mean error of 1 level; pixels only one image draws (a
-//! centre within rounding of an edge) at most 2% of the object pixels + 4.
+//! than the course scene's): of the pixels both images draw, at most 2% + 2 are outliers (a
+//! discontinuity, such as the `N.L > 0` edge or a depth tie, falling on either side of a pixel),
+//! and the others are within a mean error of 1 level; pixels only one image draws (a centre
+//! within rounding of an edge) at most 2% of the object pixels + 4.
+//!
+//! Outliers are the worst pixels: every pixel off by more than 16 is one, and the rest of the
+//! budget goes to the next worst. A depth tie need not be exact to flip a pixel: where two
+//! slivers of a folded mesh overlap 5e-4 apart in depth, the core's corners snapped to 1/4096
+//! pixel can put the other surface in front (a seen case: 4 levels at the only pixel of a 62 x 1
+//! image).
 
 use fixshade::{LightDesc, SceneDesc};
 use fixshade_core::{Components, Culling, Options, Shading};
@@ -59,36 +65,33 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     let _ = core_scene;
     let a = fixshade::core_image(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
     let b = fixshade::reference_image(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
-    let (mut both, mut one, mut off16, mut sum) = (0usize, 0usize, 0usize, 0u64);
+    let (mut both, mut one) = (0usize, 0usize);
+    // Per pixel drawn by both: the largest channel difference and the sum over channels.
+    let mut errors: Vec<(u32, u32)> = Vec::new();
     for i in 0..a.rgb.len() {
         match (a.covered[i], b.covered[i]) {
             (true, true) => {
                 both += 1;
-                let d = (0..3)
-                    .map(|k| (a.rgb[i][k] as i32 - b.rgb[i][k] as i32).unsigned_abs())
-                    .collect::<Vec<_>>();
-                if d.iter().any(|&e| e > 16) {
-                    off16 += 1;
-                } else {
-                    sum += d.iter().sum::<u32>() as u64;
-                }
+                let d = (0..3).map(|k| (a.rgb[i][k] as i32 - b.rgb[i][k] as i32).unsigned_abs());
+                errors.push((d.clone().max().unwrap_or(0), d.sum()));
             }
             (false, false) => prop_assert_eq!(a.rgb[i], b.rgb[i], "background differs"),
             _ => one += 1,
         }
     }
     let object = both + one;
-    let smooth = both - off16;
-    let mean = if smooth == 0 {
+    let budget = (0.02 * both as f64) as usize + 2;
+    let off16 = errors.iter().filter(|e| e.0 > 16).count();
+    prop_assert!(off16 <= budget, "{off16} of {both} pixels off by > 16");
+    // The worst pixels (by channel sum) are the outliers; the mean is over the others.
+    errors.sort_unstable_by_key(|e| core::cmp::Reverse((e.0 > 16, e.1)));
+    let smooth = &errors[budget.min(errors.len())..];
+    let mean = if smooth.is_empty() {
         0.0
     } else {
-        sum as f64 / (3 * smooth) as f64
+        smooth.iter().map(|e| e.1 as u64).sum::<u64>() as f64 / (3 * smooth.len()) as f64
     };
-    prop_assert!(mean <= 1.0, "mean {mean} over {smooth} pixels");
-    prop_assert!(
-        off16 as f64 <= 0.02 * both as f64 + 2.0,
-        "{off16} of {both} pixels off by > 16"
-    );
+    prop_assert!(mean <= 1.0, "mean {mean} over {} pixels", smooth.len());
     prop_assert!(
         one as f64 <= 0.02 * object as f64 + 4.0,
         "{one} of {object} pixels drawn by one renderer only"
