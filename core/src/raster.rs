@@ -67,11 +67,12 @@ pub(crate) fn signed_area<const N: usize>(v: &[RasterVertex<N>; 3]) -> i64 {
 
 /// The planes through the three vertices' values; `None` for a zero-area triangle.
 ///
-/// Each gradient is `a / det` per Q.12 unit for a plane's `a` (below 2^61) and the doubled area
-/// `det` (below 2^57), computed from 32-bit mantissas: `|det|` to [2^31, 2^32) with
-/// `r = (2^63 - 1) / mantissa`, and `|a|` to below 2^32, so their product fits `u64` (one
-/// 32 x 32-bit multiply on a Cortex-M3). Relative error below 2^-30 per gradient, and each step
-/// is truncated to 2^-24 of a unit per pixel.
+/// A plane's gradient per Q.12 unit is `dv1 w1 + dv2 w2` for its differences `dv1, dv2` (from
+/// vertex 0, below 2^32) and weights shared by every plane: `(dy2, -dy1) / det` along x and
+/// `(-dx2, dx1) / det` along y (`det` the doubled area, below 2^57). The weights are formed
+/// once per triangle from a 32-bit mantissa of `1 / |det|` and brought together below 2^30, so
+/// each plane costs four 64-bit products. Error per step: below 2^-29 of the plane's
+/// `|dv| / extent` scale, plus the truncation to 2^-24 of a unit per pixel.
 pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<N>> {
     let det = signed_area(v);
     if det == 0 {
@@ -84,25 +85,24 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     // |det| = m 2^e with m in [2^31, 2^32) (e may be negative); 1/|det| = r 2^-(63 + e).
     let e = bit_length(d) as i32 - 32;
     let m = if e >= 0 { d >> e } else { d << -e } as u32;
-    let r = div_u64_u32(u64::MAX >> 1, m) as u32; // (2^31, 2^32)
-                                                  // A gradient a / det in Q.24 per pixel: a 2^(12 + 24) / det.
-    let gradient = |a: i64| -> i64 {
-        let ta = bit_length(a.unsigned_abs()).saturating_sub(32);
-        let a_m = (a.unsigned_abs() >> ta) as u32; // below 2^32
-        let prod = ((a_m as u64 * r as u64) >> 1) as i64; // < 2^63
-                                                          // a 2^36 / det = prod 2^(1 + ta + 36 - 63 - e).
-        let sh = ta as i32 - 26 - e;
-        let g = if sh >= 64 {
+    let r = div_u64_u32(u64::MAX >> 1, m) as i64; // (2^31, 2^32)
+                                                  // Weights times 2^(63 + e): coordinate differences (below 2^28) times r, below 2^60, with
+                                                  // det's sign; then shifted alike by t so the largest is below 2^30.
+    let sign = det.signum();
+    let w = [dy2, -dy1, -dx2, dx1].map(|c| sign * c * r);
+    let big = w.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
+    let t = bit_length(big).saturating_sub(30);
+    let w = w.map(|c| c >> t);
+    // A step in Q.24 per pixel is the gradient times 2^(12 + 24): the weighted sum (below 2^63:
+    // two products below 2^62) times 2^(t + 36 - 63 - e).
+    let sh = 27 + e - t as i32;
+    let scale = |sum: i64| -> i64 {
+        if sh >= 0 {
+            sum >> sh.min(63)
+        } else if sh > -64 {
+            sum << -sh // huge gradients, kept modulo 2^64 (see the module)
+        } else {
             0 // a multiple of 2^64
-        } else if sh >= 0 {
-            prod << sh // huge gradients, kept modulo 2^64 (see the module)
-        } else {
-            prod >> (-sh).min(63)
-        };
-        if (a < 0) != (det < 0) {
-            g.wrapping_neg()
-        } else {
-            g
         }
     };
     // The origin: the pixel holding vertex 0; (ox, oy) is that vertex's offset from the pixel's
@@ -119,10 +119,8 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         let v0 = v[0].values[k] as i64;
         let dv1 = v[1].values[k] as i64 - v0; // < 2^32
         let dv2 = v[2].values[k] as i64 - v0;
-        // dv/dx = a / det and dv/dy = b / det per Q.12 unit; differences of coordinates are
-        // below 2^28, so |a|, |b| < 2^61.
-        let sx = gradient(dv1 * dy2 - dv2 * dy1);
-        let sy = gradient(dv2 * dx1 - dv1 * dx2);
+        let sx = scale(dv1 * w[0] + dv2 * w[1]);
+        let sy = scale(dv1 * w[2] + dv2 * w[3]);
         p.step_x[k] = sx;
         p.step_y[k] = sy;
         // At the origin's centre, -(ox, oy) from vertex 0: v0 2^F - (sx ox + sy oy) / 2^12, with
@@ -381,7 +379,9 @@ mod tests {
         assert_eq!(f(10, 0, 0), 2000);
         assert_eq!(f(0, 20, 0), 3000);
         assert_eq!(f(5, 10, 0), 2500);
-        assert_eq!(f(0, 20, 1), 1 << 30);
+        // A difference of 2^30 along y: within the documented 2^-29 of it (2 units) plus the
+        // final rounding.
+        assert!((f(0, 20, 1) - (1 << 30)).abs() <= 3, "{}", f(0, 20, 1));
         assert_eq!(f(10, 0, 1), 5);
     }
 }
