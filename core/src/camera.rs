@@ -263,27 +263,51 @@ impl Projection {
 /// Fraction bits of a pixel's view ray `(x/z, y/z)`.
 pub(crate) const RAY_FRACTION: u32 = 28;
 
-impl Projection {
-    /// The view ray `(x/z, y/z)` through the centre of pixel `(i, j)`, in Q.28. Pixels lie within
-    /// the guard band (2^15 pixels from the centre) and `k >= 2^-4` pixels per unit, so each
-    /// component is below 2^19 (2^47 in Q.28); the numerators are below 2^60.
+/// The view rays `(x/z, y/z)` of every pixel centre, in Q.28: `origin + (i, -j) step` at pixel
+/// `(i, j)`, linear in the pixel so no pixel divides. `origin` is the ray of pixel (0, 0),
+/// divided once per frame; `step` is `2^44 / k` per axis, rounded, so a ray is within
+/// `|i| / 2` (or `|j| / 2`) units of 2^-28 of the exact division: below 2^-14 within the guard
+/// band (2^15 pixels) and 2^-16 on an image of at most 8192 pixels. Pixels lie within the guard
+/// band and `k >= 2^-4` pixels per unit, so each component is below 2^19 (2^47 in Q.28).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rays {
+    origin: [i64; 2],
+    step: [i64; 2],
+}
+
+impl Rays {
+    /// The ray through the centre of pixel `(i, j)`.
     #[inline]
-    pub(crate) fn ray(&self, i: i64, j: i64) -> [i64; 2] {
-        let one = 1i64 << SUBPIXEL_BITS;
-        let dx = one * i + one / 2 - ((self.width as i64) << (SUBPIXEL_BITS - 1));
-        let dy = ((self.height as i64) << (SUBPIXEL_BITS - 1)) - (one * j + one / 2);
-        // (dx / 2^12) / (k / 2^16) in Q.28 = dx 2^32 / k; |dx| < 2^27.
-        let sh = RAY_FRACTION + 16 - SUBPIXEL_BITS;
+    pub(crate) fn at(&self, i: i64, j: i64) -> [i64; 2] {
         [
-            div_i64_u32(dx << sh, self.kx as u32),
-            div_i64_u32(dy << sh, self.ky as u32),
+            self.origin[0] + i * self.step[0],
+            self.origin[1] - j * self.step[1],
         ]
     }
 
-    /// The change of the ray's x component from one pixel to the next (Q.28, `2^44 / kx`).
+    /// The change of the ray's x component from one pixel to the next.
     #[inline]
-    pub(crate) fn ray_step(&self) -> i64 {
-        (1i64 << 44) / self.kx
+    pub(crate) fn step_x(&self) -> i64 {
+        self.step[0]
+    }
+}
+
+impl Projection {
+    /// The view rays of this image (see [`Rays`]).
+    pub(crate) fn rays(&self) -> Rays {
+        let one = 1i64 << SUBPIXEL_BITS;
+        let dx = one / 2 - ((self.width as i64) << (SUBPIXEL_BITS - 1));
+        let dy = ((self.height as i64) << (SUBPIXEL_BITS - 1)) - one / 2;
+        // (dx / 2^12) / (k / 2^16) in Q.28 = dx 2^32 / k; |dx| < 2^25.
+        let sh = RAY_FRACTION + 16 - SUBPIXEL_BITS;
+        let step = |k: i64| div_i64_u32((1i64 << 44) + k / 2, k as u32);
+        Rays {
+            origin: [
+                div_i64_u32(dx << sh, self.kx as u32),
+                div_i64_u32(dy << sh, self.ky as u32),
+            ],
+            step: [step(self.kx), step(self.ky)],
+        }
     }
 }
 

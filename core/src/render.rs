@@ -1,7 +1,7 @@
 //! The pipeline: vertex stage once per frame, then per triangle clip, project, fill and shade,
 //! into a caller's colour and depth buffers, for a whole frame or a band of rows.
 
-use crate::camera::{Camera, Projection, SUBPIXEL_BITS};
+use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION};
 use crate::fixmath::{bit_length, div_u64_u32};
 use crate::fragment;
@@ -312,7 +312,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             rows: rows.start as i64..rows.end as i64,
         };
         let band = target.rows.clone();
-        let ray_step = self.projection.ray_step();
+        let rays = self.projection.rays();
         match self.options.shading {
             Shading::Gouraud => {
                 let gouraud = Gouraud {
@@ -325,8 +325,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             Shading::Phong => {
                 let phong = Phong {
                     model: &self.model,
-                    projection: &self.projection,
-                    ray_step,
+                    rays,
                     precision: self.options.precision,
                 };
                 self.draw::<6, 7>(band, PhongAttrs, |pl, j, i0, i1, sc| {
@@ -640,8 +639,7 @@ impl Fragment<4> for Gouraud {
 
 struct Phong<'m> {
     model: &'m LightModel,
-    projection: &'m Projection,
-    ray_step: i64,
+    rays: Rays,
     precision: Precision,
 }
 impl Fragment<7> for Phong<'_> {
@@ -649,11 +647,11 @@ impl Fragment<7> for Phong<'_> {
     type Ray = [i64; 2];
     #[inline]
     fn start(&self, i: i64, j: i64) -> [i64; 2] {
-        self.projection.ray(i, j)
+        self.rays.at(i, j)
     }
     #[inline]
     fn step(&self, ray: &mut [i64; 2]) {
-        ray[0] += self.ray_step; // |ray| stays below 2^48 within the guard band
+        ray[0] += self.rays.step_x(); // |ray| stays below 2^48 within the guard band
     }
     #[inline]
     fn shade(&self, acc: &[i64; 7], ray: &[i64; 2], scale: Scale) -> [u8; 3] {
