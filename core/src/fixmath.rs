@@ -244,29 +244,6 @@ pub fn div_i64_u32(a: i64, b: u32) -> i64 {
     (q ^ m) - m
 }
 
-/// `floor(a / b)` for `b > 0` and `a > i64::MIN`.
-#[inline]
-pub fn floor_div(a: i64, b: u32) -> i64 {
-    #[cfg(target_pointer_width = "64")]
-    {
-        a.div_euclid(b as i64)
-    }
-    #[cfg(not(target_pointer_width = "64"))]
-    {
-        floor_div_narrow(a, b)
-    }
-}
-
-/// [`floor_div`] from [`div_u64_u32`] (unsigned divisions only).
-#[inline]
-pub fn floor_div_narrow(a: i64, b: u32) -> i64 {
-    if a >= 0 {
-        div_u64_u32(a as u64, b) as i64
-    } else {
-        -ceil_div_narrow(-a, b)
-    }
-}
-
 /// `ceil(a / b)` for `b > 0` and `a > i64::MIN`.
 #[inline]
 pub fn ceil_div(a: i64, b: u32) -> i64 {
@@ -477,9 +454,6 @@ mod tests {
         assert_eq!(ceil_div(6, 2), 3);
         assert_eq!(ceil_div(-6, 2), -3);
         assert_eq!(ceil_div(0, 5), 0);
-        assert_eq!(floor_div(-7, 2), -4);
-        assert_eq!(floor_div(-6, 2), -3);
-        assert_eq!(floor_div(7, 2), 3);
         assert_eq!(div_i64_u32(-7, 2), -3);
         assert_eq!(div_i64_u32(-(1 << 62), 3), -(1 << 62) / 3);
         // The 32-bit targets' versions agree with the native ones.
@@ -487,7 +461,6 @@ mod tests {
         for _ in 0..200_000 {
             let a = (next() as i64) >> (next() % 63);
             let b = ((next() >> (next() % 64)) as u32).max(1);
-            assert_eq!(floor_div_narrow(a, b), a.div_euclid(b as i64), "{a} {b}");
             let q = a.div_euclid(b as i64);
             let ceil = if q * b as i64 == a { q } else { q + 1 };
             assert_eq!(ceil_div_narrow(a, b), ceil, "{a} {b}");

@@ -14,7 +14,7 @@
 //! a pixel is drawn, even when a sliver's gradient is huge.
 
 use crate::camera::SUBPIXEL_BITS;
-use crate::fixmath::{bit_length, ceil_div, div_u64_u32, floor_div};
+use crate::fixmath::{bit_length, ceil_div, div_u64_u32};
 
 /// Fraction bits of the plane accumulators.
 pub(crate) const PLANE_FRACTION: u32 = 24;
@@ -151,22 +151,15 @@ impl Edge {
         let dy = yb - ya; // (0, 2^28)
         let dx = xb - xa; // |dx| < 2^28
         let den = ONE * dy; // < 2^40
-                            // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half
-                            // a pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below
-                            // 2^56. In pixels that is num / den, and ceil(num / (dy 2^12)) = ceil(ceil(num / dy)
-                            // / 2^12): every division has a divisor below 2^32.
+                            // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half a
+                            // pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below 2^56.
+                            // In pixels that is num / den, and ceil(num / (dy 2^12)) = ceil(ceil(num / dy) / 2^12):
+                            // one division with a divisor below 2^32, then a shift.
         let num = (xa - HALF) * dy + (ONE * j + HALF - ya) * dx;
-        #[cfg(target_pointer_width = "64")]
-        let first = {
-            // One native division: the same value.
-            let q = num.div_euclid(den);
-            q + (q * den != num) as i64
-        };
-        #[cfg(not(target_pointer_width = "64"))]
-        let first = ceil_div(ceil_div(num, dy as u32), ONE as u32);
+        let first = ceil_div_one(ceil_div(num, dy as u32));
         // The step ONE dx over den is dx over dy: quotient floor(dx / dy), remainder ONE times
         // dx mod dy.
-        let step_q = floor_div(dx, dy as u32);
+        let step_q = (dx as i32).div_euclid(dy as i32) as i64; // both below 2^28: 32-bit
         Edge {
             first,
             rem: first * den - num,
@@ -190,7 +183,13 @@ impl Edge {
 /// First row whose centre is at or below `y` (Q.12).
 #[inline]
 fn first_row(y: i64) -> i64 {
-    ceil_div(y - HALF, ONE as u32)
+    ceil_div_one(y - HALF)
+}
+
+/// `ceil(a / ONE)`, by a shift (ONE is a power of two; `|a| < 2^62`).
+#[inline]
+fn ceil_div_one(a: i64) -> i64 {
+    (a + ONE - 1) >> SUBPIXEL_BITS
 }
 
 /// Fills a triangle: calls `span(j, i0, i1)` for each row `j` in `rows` with a non-empty run of
