@@ -6,7 +6,7 @@ use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION};
 use crate::fixmath::{bit_length, div_u64_u32};
 use crate::fragment;
 use crate::light::LightModel;
-use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex};
+use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex, PLANE_FRACTION};
 use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
     MAX_LIGHT_COORD,
@@ -318,9 +318,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 let gouraud = Gouraud {
                     precision: self.options.precision,
                 };
-                self.draw::<3, 4>(band, GouraudAttrs, |pl, j, i0, i1, sc| {
-                    target.span(pl, j, i0, i1, sc, &gouraud)
-                })
+                let mut sink = Shade {
+                    target: &mut target,
+                    fragment: &gouraud,
+                };
+                self.draw::<3, 4>(band, GouraudAttrs, &mut sink)
             }
             Shading::Phong => {
                 let phong = Phong {
@@ -328,9 +330,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     rays,
                     precision: self.options.precision,
                 };
-                self.draw::<6, 7>(band, PhongAttrs, |pl, j, i0, i1, sc| {
-                    target.span(pl, j, i0, i1, sc, &phong)
-                })
+                let mut sink = Shade {
+                    target: &mut target,
+                    fragment: &phong,
+                };
+                self.draw::<6, 7>(band, PhongAttrs, &mut sink)
             }
         }
         Ok(())
@@ -358,12 +362,12 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
         hits.fill(0);
         let first = rows.start as i64;
-        self.draw::<3, 4>(first..rows.end as i64, GouraudAttrs, |_, j, i0, i1, _| {
-            let row = (j - first) as usize * w;
-            for h in &mut hits[row + i0 as usize..row + i1 as usize] {
-                *h = h.saturating_add(1);
-            }
-        });
+        let mut sink = Coverage {
+            hits,
+            width: w,
+            first,
+        };
+        self.draw::<3, 4>(first..rows.end as i64, GouraudAttrs, &mut sink);
         Ok(())
     }
 
@@ -375,7 +379,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         &self,
         band: Range<i64>,
         attrs: impl Attributes<K>,
-        mut span: impl FnMut(&Planes<N>, i64, i64, i64, Scale),
+        sink: &mut impl Sink<N>,
     ) {
         const { assert!(N == K + 1) };
         let width = self.width() as i64;
@@ -402,20 +406,30 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             if clipped == 0 {
                 // The common case: no clipping, screen positions and whole depths known.
                 let screen = [pv[0].screen, pv[1].screen, pv[2].screen];
-                if !covers_centre(&screen, &band, width) {
+                let Some(area) = centre_box(&screen, &band, width) else {
                     continue;
-                }
+                };
                 let mut rv = [0, 1, 2].map(|k| RasterVertex {
                     x: screen[k][0],
                     y: screen[k][1],
                     values: [0; N],
                 });
-                if self.options.culling == Culling::BackFaces && signed_area(&rv) >= 0 {
+                let det = signed_area(&rv);
+                if self.options.culling == Culling::BackFaces && det >= 0 {
                     continue;
                 }
                 let z = [0, 1, 2].map(|k| (pv[k].cam[2] as i64) << CAM_FRACTION);
-                let scale = self.plane_values(&mut rv, &z, &attrs.corners(self, idx, &pv));
-                self.fill(&rv, &band, width, scale, &mut span);
+                let depth = depth_values(&mut rv, &z);
+                if area.is_small() && det.unsigned_abs() >= 1 << 24 {
+                    // Hidden already (a back face behind the front drawn first, say): see
+                    // `Sink::hidden` for why the bound holds every fragment's key.
+                    let bound = depth.max + ((depth.max - depth.min) >> 8) + 16;
+                    if sink.hidden(&area, depth_key(bound << PLANE_FRACTION, depth.exp)) {
+                        continue;
+                    }
+                }
+                let scale = self.attribute_values(&mut rv, &attrs.corners(self, idx, &pv), depth);
+                self.fill(&rv, &band, width, scale, sink);
                 continue;
             }
             let corner = attrs.corners(self, idx, &pv);
@@ -446,7 +460,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 let _ = z.push(v.cam[2]);
                 let _ = attrs_k.push(v.attrs);
             }
-            let scale = self.plane_values(&mut rv, &z, &attrs_k);
+            let depth = depth_values(&mut rv, &z);
+            let scale = self.attribute_values(&mut rv, &attrs_k, depth);
             // Culling by the polygon's orientation on screen (its area is the fan's sum).
             let fan = |i: usize| [rv[0], rv[i], rv[i + 1]];
             if self.options.culling == Culling::BackFaces {
@@ -456,41 +471,25 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 }
             }
             for i in 1..rv.len() - 1 {
-                self.fill(&fan(i), &band, width, scale, &mut span);
+                self.fill(&fan(i), &band, width, scale, sink);
             }
         }
     }
 
-    /// Sets the interpolated values of a polygon's vertices (camera depths `z` in Q.16 after
-    /// clipping, at least the near plane, and attributes `attrs`): the depth plane, then each
-    /// attribute times the perspective weight. Returns the planes' scale.
+    /// Sets the attribute values of a polygon's vertices, whose depth values `depth` holds:
+    /// each attribute times the perspective weight (or the attribute itself, affine). Returns
+    /// the planes' scale.
     #[inline]
-    fn plane_values<const K: usize, const N: usize>(
+    fn attribute_values<const K: usize, const N: usize>(
         &self,
         rv: &mut [RasterVertex<N>],
-        z: &[i64],
         attrs: &[[i32; K]],
+        depth: DepthValues,
     ) -> Scale {
-        // Depth: d = DEPTH_ONE 2^p / z with 2^p <= the nearest corner's z (all z >= near >= 1
-        // after clipping), so d <= 2^30 at every corner and the drawn pixels' 1/z is
-        // d / (2^30 2^p): the depth key (see `depth_key`) needs only p.
-        let z_near = z
-            .iter()
-            .map(|&z| z >> CAM_FRACTION)
-            .min()
-            .unwrap_or(1)
-            .max(1);
-        let p = 63 - (z_near as u64).leading_zeros(); // 2^p <= z_near < 2^(p+1), p <= 30
-        let mut d_max = 0i64;
-        for (r, &z) in rv.iter_mut().zip(z) {
-            let d = depth_value(z, p).min(DEPTH_ONE);
-            r.values[0] = d as i32;
-            d_max = d_max.max(d);
-        }
         // Attributes times the perspective weight d / 2^s, rounded: the weight keeps its
         // fraction. With s = bitlen(d_max) - 15, d / 2^s < 2^15 and |a| <= 2^16, so every
         // value is below 2^31; the pixel divides by the depth plane (see `fragment`).
-        let s = bit_length(d_max as u64).saturating_sub(WEIGHT_BITS);
+        let s = bit_length(depth.max as u64).saturating_sub(WEIGHT_BITS);
         let affine = self.options.precision == Precision::Affine;
         for (r, a) in rv.iter_mut().zip(attrs) {
             let d = r.values[0] as i64;
@@ -504,7 +503,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             }
         }
         Scale {
-            depth_exp: p,
+            depth_exp: depth.exp,
             weight_shift: s,
         }
     }
@@ -517,11 +516,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         band: &Range<i64>,
         width: i64,
         scale: Scale,
-        span: &mut impl FnMut(&Planes<N>, i64, i64, i64, Scale),
+        sink: &mut impl Sink<N>,
     ) {
         if let Some(planes_t) = planes(t) {
             fill_triangle(t, band.clone(), width, |j, i0, i1| {
-                span(&planes_t, j, i0, i1, scale)
+                sink.span(&planes_t, j, i0, i1, scale)
             });
         }
     }
@@ -541,10 +540,60 @@ fn depth_value(z: i64, p: u32) -> i64 {
     }
 }
 
-/// Whether an unclipped triangle's bounding box holds a pixel centre of the band: the cheap
-/// test that skips the many triangles of a dense mesh that cover no pixel, before any setup.
+/// A triangle's depth plane values at its corners: their exponent and range.
+#[derive(Clone, Copy, Debug)]
+struct DepthValues {
+    /// `p`: the depth plane is `2^30 2^p / z`.
+    exp: u32,
+    min: i64,
+    max: i64,
+}
+
+/// Sets the depth plane's values of a polygon's vertices from their camera depths `z` (Q.16
+/// after clipping, at least the near plane): `d = DEPTH_ONE 2^p / z` with `2^p` at most the
+/// nearest corner's z (all z >= near >= 1 after clipping), so `d <= 2^30` at every corner and
+/// the drawn pixels' 1/z is `d / (2^30 2^p)`: the depth key (see `depth_key`) needs only p.
 #[inline]
-fn covers_centre(screen: &[[i32; 2]; 3], band: &Range<i64>, width: i64) -> bool {
+fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthValues {
+    let z_near = z
+        .iter()
+        .map(|&z| z >> CAM_FRACTION)
+        .min()
+        .unwrap_or(1)
+        .max(1);
+    let p = 63 - (z_near as u64).leading_zeros(); // 2^p <= z_near < 2^(p+1), p <= 30
+    let (mut min, mut max) = (DEPTH_ONE, 0);
+    for (r, &z) in rv.iter_mut().zip(z) {
+        let d = depth_value(z, p).min(DEPTH_ONE);
+        r.values[0] = d as i32;
+        min = min.min(d);
+        max = max.max(d);
+    }
+    DepthValues { exp: p, min, max }
+}
+
+/// The pixel centres of a band that an unclipped triangle's bounding box holds: columns
+/// `cols` and rows `rows` (half-open, non-empty).
+#[derive(Clone, Debug)]
+struct PixelBox {
+    cols: Range<i64>,
+    rows: Range<i64>,
+}
+
+impl PixelBox {
+    /// At most 32 pixels on a side: small enough to scan, and (with a doubled area of at least
+    /// one pixel) to bound how far the planes can stray from their corners' range.
+    #[inline]
+    fn is_small(&self) -> bool {
+        self.cols.end - self.cols.start <= 32 && self.rows.end - self.rows.start <= 32
+    }
+}
+
+/// The pixel centres of the band inside an unclipped triangle's bounding box, or `None` when
+/// there are none: the cheap test that skips the many triangles of a dense mesh that cover no
+/// pixel, before any setup.
+#[inline]
+fn centre_box(screen: &[[i32; 2]; 3], band: &Range<i64>, width: i64) -> Option<PixelBox> {
     let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
     for s in screen {
         for c in 0..2 {
@@ -555,14 +604,73 @@ fn covers_centre(screen: &[[i32; 2]; 3], band: &Range<i64>, width: i64) -> bool 
     // The first centre at or after lo, in pixels: ceil((lo - 1/2) / 1) in Q.12; a centre lies
     // in [lo, hi) along each axis (the fill rule draws none at the far edge), within the band.
     let first = |v: i32| ((v as i64 - HALF_PIXEL + ONE_PIXEL - 1) >> SUBPIXEL_BITS).max(0);
-    let (i0, j0) = (first(lo[0]), first(lo[1]).max(band.start));
-    let i_end = (first(hi[0])).min(width);
-    let j_end = first(hi[1]).min(band.end);
-    i0 < i_end && j0 < j_end
+    let cols = first(lo[0])..first(hi[0]).min(width);
+    let rows = first(lo[1]).max(band.start)..first(hi[1]).min(band.end);
+    (cols.start < cols.end && rows.start < rows.end).then_some(PixelBox { cols, rows })
 }
 
 const ONE_PIXEL: i64 = 1 << SUBPIXEL_BITS;
 const HALF_PIXEL: i64 = ONE_PIXEL / 2;
+
+/// Where `draw` sends a triangle's covered runs.
+trait Sink<const N: usize> {
+    /// A run of pixels `i0..i1` of row `j`, with the triangle's planes and their scale.
+    fn span(&mut self, planes: &Planes<N>, j: i64, i0: i64, i1: i64, scale: Scale);
+
+    /// Whether every pixel of `area` already holds a depth key of at least `key`, so that no
+    /// fragment with a key up to `key` can pass there and the triangle can be skipped.
+    ///
+    /// `draw` asks this for small unclipped triangles (see [`PixelBox::is_small`]) with `key`
+    /// the key of `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its corners'
+    /// convex combination (at most `d_max`) up to the planes' errors: the weights' relative
+    /// error 2^-30 times the aspect ratio (below 2^11 for a box of 32 pixels and a doubled
+    /// area of at least one pixel) times `d_max - d_min`, plus 2^-12 from the base and 2^-24 per
+    /// step, all far inside the margin. The key is monotonic in the value, so the skip changes
+    /// no pixel.
+    fn hidden(&self, _area: &PixelBox, _key: u32) -> bool {
+        false
+    }
+}
+
+/// Shades into a band's buffers.
+struct Shade<'t, 'b, C, F> {
+    target: &'t mut Target<'b, C>,
+    fragment: &'t F,
+}
+
+impl<const N: usize, C: PixelColor + From<Rgb888>, F: Fragment<N>> Sink<N> for Shade<'_, '_, C, F> {
+    #[inline]
+    fn span(&mut self, planes: &Planes<N>, j: i64, i0: i64, i1: i64, scale: Scale) {
+        self.target.span(planes, j, i0, i1, scale, self.fragment);
+    }
+
+    #[inline]
+    fn hidden(&self, area: &PixelBox, key: u32) -> bool {
+        let t = &self.target;
+        area.rows.clone().all(|j| {
+            let row = (j - t.rows.start) as usize * t.width;
+            t.depth[row + area.cols.start as usize..row + area.cols.end as usize]
+                .iter()
+                .all(|&d| d >= key)
+        })
+    }
+}
+
+/// Counts hits per pixel (no depth test).
+struct Coverage<'h> {
+    hits: &'h mut [u8],
+    width: usize,
+    first: i64,
+}
+
+impl<const N: usize> Sink<N> for Coverage<'_> {
+    fn span(&mut self, _: &Planes<N>, j: i64, i0: i64, i1: i64, _: Scale) {
+        let row = (j - self.first) as usize * self.width;
+        for h in &mut self.hits[row + i0 as usize..row + i1 as usize] {
+            *h = h.saturating_add(1);
+        }
+    }
+}
 
 /// The band being drawn.
 struct Target<'b, C> {
