@@ -62,15 +62,18 @@ fn rsqrt_steps<const STEPS: u32>(s: u64) -> Option<(u32, u32)> {
                      // x in Q0.30: [2^28, 2^30).
     let x = m >> 34;
     let k = ((m >> 56) - 64) as usize; // top 8 bits in [64, 256)
-    let mut y = RSQRT_SEED[k] as u64; // Q1.30, in (2^30, 2^31]
+    let mut y = RSQRT_SEED[k] as u64; // Q1.30, in (2^30, 2^31)
     let mut step = 0;
+    // Every factor below is below 2^32 (y stays within a few units of the true value, at most
+    // 2^31), so each product is one 32 x 32-bit multiply on a Cortex-M3.
+    let mul = |a: u64, b: u64| (a as u32 as u64) * (b as u32 as u64);
     while step < STEPS {
-        // y2 = y^2 in Q2.30 (y <= 2^31 + small: y^2 <= 2^62 + ..., fits u64).
-        let y2 = (y * y) >> 30;
-        // t = x y^2 in Q.30, about 2^30 (x < 2^30, y2 <= 2^32 + small: product < 2^63).
-        let t = (x * y2) >> 30;
+        // y2 = y^2 in Q2.30 (below 2^32 + small).
+        let y2 = mul(y, y) >> 30;
+        // t = x y^2 in Q.30, about 2^30 (x < 2^30).
+        let t = mul(x, y2) >> 30;
         // y' = y (3 - t) / 2; 3 - t is about 2^31 (t >= 0 and < 3*2^30 since y is a close seed).
-        y = (y * ((3u64 << 30) - t)) >> 31;
+        y = mul(y, (3u64 << 30) - t) >> 31;
         step += 1;
     }
     // 1/sqrt(s) = 2^(sh/2) / sqrt(m) and m = x * 2^34, so 1/sqrt(s) = (y/2^30) * 2^(sh/2) / 2^32
@@ -157,19 +160,32 @@ pub fn normalize_q30_i64(v: [i64; 3]) -> Option<[i32; 3]> {
 /// `n * 2^-31` in the tests' sweep (measured 5.0e-8 at n = 200, 2.1e-7 at n = 1000).
 #[inline]
 pub fn powi_q30(x: u32, mut n: u32) -> u32 {
-    const ONE: u64 = 1 << 30;
-    let mut base = (x as u64).min(ONE);
+    const ONE: u32 = 1 << 30;
+    let mut base = x.min(ONE);
     let mut acc = ONE;
+    // Both factors <= 2^30: a 32 x 32-bit product below 2^61 (one multiply on a Cortex-M3).
+    let mul = |a: u32, b: u32| ((a as u64 * b as u64) >> 30) as u32;
     while n > 0 {
         if n & 1 == 1 {
-            acc = (acc * base) >> 30; // both <= 2^30: product <= 2^60
+            acc = mul(acc, base);
         }
         n >>= 1;
         if n > 0 {
-            base = (base * base) >> 30;
+            base = mul(base, base);
         }
     }
-    acc as u32
+    acc
+}
+
+/// `min(a b, u64::MAX)`, with one 32 x 32-bit multiply when both are below 2^32 (the common
+/// case, and one instruction on a Cortex-M3 where a 64-bit saturating multiply is a dozen).
+#[inline]
+pub fn mul_sat_u64(a: u64, b: u64) -> u64 {
+    if (a | b) >> 32 == 0 {
+        (a as u32 as u64) * (b as u32 as u64)
+    } else {
+        a.saturating_mul(b)
+    }
 }
 
 /// `floor(n / d)` for `d > 0`, exact. Every division of the render path is a 64-bit dividend
@@ -465,6 +481,43 @@ mod tests {
             let ceil = if q * b as i64 == a { q } else { q + 1 };
             assert_eq!(ceil_div_narrow(a, b), ceil, "{a} {b}");
         }
+    }
+
+    /// rsqrt's Newton factors fit 32 bits (its products are 32 x 32-bit): checked in 64-bit
+    /// arithmetic at both edges of every seed bucket and across them, two steps.
+    #[test]
+    fn rsqrt_factors_fit_32_bits() {
+        let mut next = xorshift(0x0000_ddb1_a5e5);
+        for k in 0..192u64 {
+            let (lo, hi) = ((64 + k) << 22, ((65 + k) << 22) - 1);
+            let mut xs = std::vec![lo, hi];
+            xs.extend((0..500).map(|_| lo + next() % (hi - lo + 1)));
+            for x in xs {
+                let mut y = RSQRT_SEED[k as usize] as u64;
+                for _ in 0..2 {
+                    let y2 = (y * y) >> 30;
+                    let f = (3u64 << 30) - ((x * y2) >> 30);
+                    assert!(
+                        y < 1 << 32 && y2 < 1 << 32 && f < 1 << 32,
+                        "bucket {k} x {x}"
+                    );
+                    y = (y * f) >> 31;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn mul_sat_u64_matches_saturating_mul() {
+        let mut next = xorshift(0x5eed);
+        for _ in 0..100_000 {
+            let (a, b) = (next() >> (next() % 64), next() >> (next() % 64));
+            assert_eq!(mul_sat_u64(a, b), a.saturating_mul(b), "{a} {b}");
+        }
+        assert_eq!(
+            mul_sat_u64(u32::MAX as u64, u32::MAX as u64),
+            (u32::MAX as u64).pow(2)
+        );
     }
 
     /// The 32-bit-only division against the native one: edges of both operands, every

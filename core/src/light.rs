@@ -7,7 +7,7 @@
 //! the final clamp to 1 makes the saturated result exact.
 
 use crate::camera::Camera;
-use crate::fixmath::powi_q30;
+use crate::fixmath::{mul_sat_u64, powi_q30};
 use crate::scene::{Components, Light, Material, MAX_LIGHTS};
 use heapless::Vec;
 
@@ -107,24 +107,25 @@ impl LightModel {
             if nl <= 0 {
                 continue;
             }
-            let nl = nl as u64; // Q2.30, <= 2^30
-            let mut t = self.kd * nl; // < 2^32 * 2^30 = 2^62
+            // Products of 32-bit factors, written so (one multiply each on a Cortex-M3).
+            let nl = nl as u32; // Q2.30, <= 2^30
+            let mut t = self.kd as u32 as u64 * nl as u64; // kd < 2^32: below 2^62
             if self.ks > 0 {
                 // R.V = 2 (N.L)(N.V) - L.V, Q2.30: the product is at most 2^61.
-                let rv = ((2 * nl as i64 * nv) >> 30) - cos(*l, v);
+                let rv = ((nl as i64 * nv as i32 as i64) >> 29) - cos(*l, v);
                 let rv = rv.clamp(0, 1 << 30) as u32;
-                let spec = powi_q30(rv, self.n) as u64;
-                t = t.saturating_add(self.ks * spec);
+                let spec = powi_q30(rv, self.n);
+                t += self.ks as u32 as u64 * spec as u64; // two terms below 2^62
             }
-            let t = t >> 30; // Q16
+            let t = t >> 30; // Q16, below 2^33
             for (s, il) in sum.iter_mut().zip(light.intensity) {
-                *s = s.saturating_add(il.saturating_mul(t) >> 16);
+                *s = s.saturating_add(mul_sat_u64(il, t) >> 16);
             }
         }
         let mut out = [0u32; 3];
         for k in 0..3 {
             // C (Q12) x sum (Q16) >> 12 = Q16.
-            let lit = (color[k] as u64).saturating_mul(sum[k]) >> 12;
+            let lit = mul_sat_u64(color[k] as u64, sum[k]) >> 12;
             out[k] = self.ambient[k].saturating_add(lit).min(ONE_Q16) as u32;
         }
         out
