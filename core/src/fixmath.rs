@@ -66,7 +66,7 @@ fn rsqrt_steps<const STEPS: u32>(s: u64) -> Option<(u32, u32)> {
     let mut step = 0;
     // Every factor below is below 2^32 (y stays within a few units of the true value, at most
     // 2^31), so each product is one 32 x 32-bit multiply on a Cortex-M3.
-    let mul = |a: u64, b: u64| (a as u32 as u64) * (b as u32 as u64);
+    let mul = mul_32x32;
     while step < STEPS {
         // y2 = y^2 in Q2.30 (below 2^32 + small).
         let y2 = mul(y, y) >> 30;
@@ -177,14 +177,37 @@ pub fn powi_q30(x: u32, mut n: u32) -> u32 {
     acc
 }
 
-/// `min(a b, u64::MAX)`, with one 32 x 32-bit multiply when both are below 2^32 (the common
-/// case, and one instruction on a Cortex-M3 where a 64-bit saturating multiply is a dozen).
+/// `min(a b, u64::MAX)`. On 32-bit targets, one 32 x 32-bit multiply when both are below 2^32
+/// (the common case, and one instruction on a Cortex-M3, where a 64-bit saturating multiply is
+/// a dozen).
 #[inline]
 pub fn mul_sat_u64(a: u64, b: u64) -> u64 {
-    if (a | b) >> 32 == 0 {
+    #[cfg(target_pointer_width = "64")]
+    {
+        a.saturating_mul(b) // one multiply and a flag test on 64-bit targets
+    }
+    #[cfg(not(target_pointer_width = "64"))]
+    {
+        if (a | b) >> 32 == 0 {
+            mul_32x32(a, b)
+        } else {
+            a.saturating_mul(b)
+        }
+    }
+}
+
+/// `a b` for factors below 2^32 (the caller's bound): typed as a 32 x 32-bit product on
+/// 32-bit targets (one `umull` on a Cortex-M3 instead of a 64 x 64-bit sequence), the plain
+/// product on 64-bit ones.
+#[inline]
+fn mul_32x32(a: u64, b: u64) -> u64 {
+    #[cfg(target_pointer_width = "64")]
+    {
+        a * b
+    }
+    #[cfg(not(target_pointer_width = "64"))]
+    {
         (a as u32 as u64) * (b as u32 as u64)
-    } else {
-        a.saturating_mul(b)
     }
 }
 
