@@ -10,8 +10,8 @@
 //! Each interpolated quantity is a plane `v(x, y)` over the screen, kept as `v * 2^F` in a
 //! wrapping `i64` accumulator (`F = PLANE_FRACTION`). Values at drawn pixel centres are convex
 //! combinations of the vertex values (below 2^31), so the true accumulator is below 2^55; the
-//! base and steps are exact modulo 2^64, and wrapping arithmetic gives the true value wherever
-//! a pixel is drawn, even when a sliver's gradient is huge.
+//! base and steps are kept modulo 2^64 (within the error `planes` states), and wrapping
+//! arithmetic gives the value wherever a pixel is drawn, even when a sliver's gradient is huge.
 
 use crate::camera::SUBPIXEL_BITS;
 use crate::fixmath::{bit_length, ceil_div, div_u64_u32};
