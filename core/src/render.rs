@@ -122,7 +122,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     }
 
     /// For small RAM: keeps one byte per vertex in `rows` (its screen row group) instead of a
-    /// [`ProjectedVertex`] (36 bytes), and transforms the corners of each triangle that reaches
+    /// [`ProjectedVertex`] (40 bytes), and transforms the corners of each triangle that reaches
     /// a band again in that band. Same pixels as [`Frame::new`]; more work per band.
     pub fn new_streaming(
         scene: &'a Scene<'a, I>,
@@ -418,8 +418,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 if self.options.culling == Culling::BackFaces && det >= 0 {
                     continue;
                 }
-                let z = [0, 1, 2].map(|k| (pv[k].cam[2] as i64) << CAM_FRACTION);
-                let depth = depth_values(&mut rv, &z);
+                let depth = corner_depths(&mut rv, &pv);
                 if area.is_small() && det.unsigned_abs() >= 1 << 24 {
                     // Hidden already (a back face behind the front drawn first, say): see
                     // `Sink::hidden` for why the bound holds every fragment's key.
@@ -565,6 +564,25 @@ fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthV
     let (mut min, mut max) = (DEPTH_ONE, 0);
     for (r, &z) in rv.iter_mut().zip(z) {
         let d = depth_value(z, p).min(DEPTH_ONE);
+        r.values[0] = d as i32;
+        min = min.min(d);
+        max = max.max(d);
+    }
+    DepthValues { exp: p, min, max }
+}
+
+/// [`depth_values`] for an unclipped triangle, from its corners' reciprocal depths (divided
+/// once per vertex): with `2^q <= z < 2^(q+1)` and `r = floor(2^(30 + q) / z)`, the corner's
+/// value is `floor(r / 2^(q - p)) = floor(2^(30 + p) / z)`, the same quotient, by a shift.
+#[inline]
+fn corner_depths<const N: usize>(
+    rv: &mut [RasterVertex<N>; 3],
+    pv: &[ProjectedVertex; 3],
+) -> DepthValues {
+    let p = pv[0].z_exp.min(pv[1].z_exp).min(pv[2].z_exp) as u32;
+    let (mut min, mut max) = (DEPTH_ONE, 0);
+    for (r, v) in rv.iter_mut().zip(pv) {
+        let d = (v.inv_z >> (v.z_exp as u32 - p)) as i64; // at most 2^30
         r.values[0] = d as i32;
         min = min.min(d);
         max = max.max(d);

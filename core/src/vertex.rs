@@ -20,6 +20,11 @@ pub struct ProjectedVertex {
     /// Gouraud: the lit colour, Q16 in [0, 65536] per channel. Phong: the normal in camera
     /// axes, Q1.14.
     pub(crate) shade: [i32; 3],
+    /// `floor(log2 z)` of the camera depth (valid when `outcode == 0`, so `z >= near >= 1`).
+    pub(crate) z_exp: u8,
+    /// `floor(2^(30 + z_exp) / z)`, in (2^29, 2^30]: the reciprocal depth, divided once per
+    /// vertex; each triangle shifts it to its own depth scale (see `render::depth_values`).
+    pub(crate) inv_z: u32,
 }
 
 impl ProjectedVertex {
@@ -29,6 +34,8 @@ impl ProjectedVertex {
         screen: [0; 2],
         outcode: 0,
         shade: [0; 3],
+        z_exp: 0,
+        inv_z: 0,
     };
 }
 
@@ -77,15 +84,21 @@ pub(crate) fn project_vertex(
 ) -> ProjectedVertex {
     let cam = camera.to_camera(p);
     let outcode = projection.outcode(cam, camera.near());
-    let screen = if outcode == 0 {
-        projection.project(cam)
+    let (screen, z_exp, inv_z) = if outcode == 0 {
+        // z in [near, 2^30): q <= 29, and 2^(30 + q) < 2^60.
+        let z = cam[2] as u32;
+        let q = 31 - z.leading_zeros();
+        let inv = crate::fixmath::div_u64_u32(1u64 << (30 + q), z) as u32;
+        (projection.project(cam), q as u8, inv)
     } else {
-        [0; 2]
+        ([0; 2], 0, 0)
     };
     ProjectedVertex {
         cam,
         screen,
         outcode,
         shade: [0; 3],
+        z_exp,
+        inv_z,
     }
 }

@@ -52,7 +52,7 @@ pub struct LightDesc {
 /// Largest image width or height accepted (the core's limit), checked before any allocation.
 pub const MAX_IMAGE_DIM: usize = fixshade_core::MAX_IMAGE_DIM as usize;
 
-/// Most vertices in one scene (indices are `u32`; per-vertex scratch is 36 bytes a vertex).
+/// Most vertices in one scene (indices are `u32`; per-vertex scratch is 40 bytes a vertex).
 pub const MAX_VERTICES: usize = 1 << 24;
 /// Most triangles in one scene.
 pub const MAX_TRIANGLES: usize = 1 << 24;
