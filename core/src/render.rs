@@ -398,7 +398,15 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             if !self.may_reach(idx, groups) {
                 continue;
             }
-            let pv = idx.map(|i| self.vertex(i));
+            // The corners, by reference into the cache (or computed now, streaming).
+            let owned;
+            let pv: [&ProjectedVertex; 3] = match self.vertices {
+                Vertices::Cached(v) => [&v[idx[0]], &v[idx[1]], &v[idx[2]]],
+                Vertices::Rows { .. } => {
+                    owned = idx.map(|i| self.vertex_stage(i));
+                    [&owned[0], &owned[1], &owned[2]]
+                }
+            };
             if pv[0].outcode & pv[1].outcode & pv[2].outcode != 0 {
                 continue; // wholly outside one plane
             }
@@ -577,7 +585,7 @@ fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthV
 #[inline]
 fn corner_depths<const N: usize>(
     rv: &mut [RasterVertex<N>; 3],
-    pv: &[ProjectedVertex; 3],
+    pv: &[&ProjectedVertex; 3],
 ) -> DepthValues {
     let p = pv[0].z_exp.min(pv[1].z_exp).min(pv[2].z_exp) as u32;
     let (mut min, mut max) = (DEPTH_ONE, 0);
@@ -806,7 +814,7 @@ trait Attributes<const K: usize> {
         &self,
         frame: &Frame<'_, I>,
         idx: [usize; 3],
-        pv: &[ProjectedVertex; 3],
+        pv: &[&ProjectedVertex; 3],
     ) -> [[i32; K]; 3];
 }
 
@@ -818,7 +826,7 @@ impl Attributes<3> for GouraudAttrs {
         &self,
         _: &Frame<'_, I>,
         _: [usize; 3],
-        pv: &[ProjectedVertex; 3],
+        pv: &[&ProjectedVertex; 3],
     ) -> [[i32; 3]; 3] {
         [pv[0].shade, pv[1].shade, pv[2].shade]
     }
@@ -835,7 +843,7 @@ impl Attributes<6> for PhongAttrs {
         &self,
         frame: &Frame<'_, I>,
         idx: [usize; 3],
-        pv: &[ProjectedVertex; 3],
+        pv: &[&ProjectedVertex; 3],
     ) -> [[i32; 6]; 3] {
         let colors = frame.scene.mesh.colors();
         [0, 1, 2].map(|k| {
