@@ -43,6 +43,10 @@ impl ProjectedVertex {
 /// Directions are kept; magnitudes lose only low bits.
 #[inline]
 pub(crate) fn fit_i32(v: [i64; 3]) -> [i32; 3] {
+    // Already within 31 bits (the common case): nothing to shift.
+    if v.iter().all(|&c| c.unsigned_abs() < 1 << 31) {
+        return v.map(|c| c as i32);
+    }
     let m = v.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
     let sh = crate::fixmath::bit_length(m).saturating_sub(31);
     v.map(|c| (c >> sh) as i32)
