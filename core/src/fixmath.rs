@@ -276,8 +276,7 @@ fn div_u64_by_u32_below(u1: u32, u0: u32, v: u32) -> u32 {
 /// `a / b` rounded toward zero (Rust's `/` on `i64`), for `b > 0` and `a > i64::MIN`.
 #[inline]
 pub fn div_i64_u32(a: i64, b: u32) -> i64 {
-    // |a| / b < 2^63, then the sign without a branch (a view ray's sign flips from span to
-    // span): m is 0 or -1.
+    // |a| / b < 2^63, then the sign without a branch: m is 0 or -1.
     let q = div_u64_u32(a.unsigned_abs(), b) as i64;
     let m = a >> 63;
     (q ^ m) - m

@@ -107,7 +107,7 @@ impl LightModel {
             if nl <= 0 {
                 continue;
             }
-            // Products of 32-bit factors, written so (one multiply each on a Cortex-M3).
+            // Every factor below fits 32 bits and is typed so: one multiply each on a Cortex-M3.
             let nl = nl as u32; // Q2.30, <= 2^30
             let mut t = self.kd as u32 as u64 * nl as u64; // kd < 2^32: below 2^62
             if self.ks > 0 {

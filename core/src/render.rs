@@ -430,6 +430,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 if area.is_small() && det.unsigned_abs() >= 1 << 24 {
                     // Hidden already (a back face behind the front drawn first, say): see
                     // `Sink::hidden` for why the bound holds every fragment's key.
+                    // depth.max <= 2^30, so the bound is below 2^31 and the accumulator below
+                    // 2^55, where `depth_key` is monotonic.
                     let bound = depth.max + ((depth.max - depth.min) >> 8) + 16;
                     if sink.hidden(&area, depth_key(bound << PLANE_FRACTION, depth.exp)) {
                         continue;
@@ -569,9 +571,20 @@ fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthV
         .unwrap_or(1)
         .max(1);
     let p = 63 - (z_near as u64).leading_zeros(); // 2^p <= z_near < 2^(p+1), p <= 30
+    store_depths(rv, p, |k| depth_value(z[k], p).min(DEPTH_ONE))
+}
+
+/// Stores each corner's depth plane value `d(k)` (in [0, 2^30]) for exponent `p`, and their
+/// range.
+#[inline]
+fn store_depths<const N: usize>(
+    rv: &mut [RasterVertex<N>],
+    p: u32,
+    d: impl Fn(usize) -> i64,
+) -> DepthValues {
     let (mut min, mut max) = (DEPTH_ONE, 0);
-    for (r, &z) in rv.iter_mut().zip(z) {
-        let d = depth_value(z, p).min(DEPTH_ONE);
+    for (k, r) in rv.iter_mut().enumerate() {
+        let d = d(k);
         r.values[0] = d as i32;
         min = min.min(d);
         max = max.max(d);
@@ -588,14 +601,8 @@ fn corner_depths<const N: usize>(
     pv: &[&ProjectedVertex; 3],
 ) -> DepthValues {
     let p = pv[0].z_exp.min(pv[1].z_exp).min(pv[2].z_exp) as u32;
-    let (mut min, mut max) = (DEPTH_ONE, 0);
-    for (r, v) in rv.iter_mut().zip(pv) {
-        let d = (v.inv_z >> (v.z_exp as u32 - p)) as i64; // at most 2^30
-        r.values[0] = d as i32;
-        min = min.min(d);
-        max = max.max(d);
-    }
-    DepthValues { exp: p, min, max }
+    // inv_z is at most 2^30 and z_exp >= p: at most 2^30.
+    store_depths(rv, p, |k| (pv[k].inv_z >> (pv[k].z_exp as u32 - p)) as i64)
 }
 
 /// The pixel centres of a band that an unclipped triangle's bounding box holds: columns

@@ -23,7 +23,7 @@ pub struct ProjectedVertex {
     /// `floor(log2 z)` of the camera depth (valid when `outcode == 0`, so `z >= near >= 1`).
     pub(crate) z_exp: u8,
     /// `floor(2^(30 + z_exp) / z)`, in (2^29, 2^30]: the reciprocal depth, divided once per
-    /// vertex; each triangle shifts it to its own depth scale (see `render::depth_values`).
+    /// vertex; each triangle shifts it to its own depth scale (see `render::corner_depths`).
     pub(crate) inv_z: u32,
 }
 
