@@ -65,14 +65,32 @@ pub(crate) fn signed_area<const N: usize>(v: &[RasterVertex<N>; 3]) -> i64 {
     (v[1].x as i64 - x0) * (v[2].y as i64 - y0) - (v[2].x as i64 - x0) * (v[1].y as i64 - y0)
 }
 
+/// Triangles whose extent `E` (largest coordinate difference from vertex 0, Q.12) satisfies
+/// `(E + 1 px) E <= |det| 2^ASPECT_BITS` take the weights path of [`planes`]; thinner ones
+/// (slivers) the exact one.
+const ASPECT_BITS: u32 = 6;
+
 /// The planes through the three vertices' values; `None` for a zero-area triangle.
 ///
-/// A plane's gradient per Q.12 unit is `dv1 w1 + dv2 w2` for its differences `dv1, dv2` (from
-/// vertex 0, below 2^32) and weights shared by every plane: `(dy2, -dy1) / det` along x and
-/// `(-dx2, dx1) / det` along y (`det` the doubled area, below 2^57). The weights are formed
-/// once per triangle from a 32-bit mantissa of `1 / |det|` and brought together below 2^30, so
-/// each plane costs four 64-bit products. Error per step: below 2^-29 of the plane's
-/// `|dv| / extent` scale, plus the truncation to 2^-24 of a unit per pixel.
+/// A plane's gradient per Q.12 unit is `a / det` along x and `b / det` along y, with
+/// `a = dv1 dy2 - dv2 dy1` and `b = dv2 dx1 - dv1 dx2` for its differences `dv1, dv2` from
+/// vertex 0 (below 2^32) and `det` the doubled area (below 2^57). `1 / |det|` is a 32-bit
+/// mantissa `r` (relative error below 2^-31, common to every gradient of the triangle, so it
+/// scales the value's change from vertex 0 and nothing else). Two ways to the steps:
+///
+/// - Weights (the common case, four 64-bit products a plane): the barycentric weights
+///   `(dy2, -dy1) r` and `(-dx2, dx1) r` are shifted alike to below 2^30, so each weight is off
+///   by at most 2^-29 of the largest. At a drawn pixel, within `E + 1 px` of the origin on each
+///   axis, that costs at most `4 max|dv| (E + 1 px) E / |det| 2^-29`, so below `max|dv| 2^-21`
+///   when `(E + 1 px) E <= |det| 2^6` ([`ASPECT_BITS`]).
+/// - Exact (slivers): `a` and `b` are exact and `a r`, `b r` are 96-bit products (`i128`), so
+///   only the common `r` error remains, whatever the aspect ratio. Rare, so its cost is not
+///   felt.
+///
+/// Either way each step is then truncated to 2^-24 of a unit per pixel (at most `D 2^-24` at
+/// `D` pixels from the origin) and the base is within 2^-12 of a unit. So at every drawn pixel
+/// centre the value is its corners' convex combination within
+/// `max|dv| (2^-21 + 2^-30) + (D + 1) 2^-24 + 2^-12` (tested by `planes_error_any_shape`).
 pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<N>> {
     let det = signed_area(v);
     if det == 0 {
@@ -86,25 +104,35 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let e = bit_length(d) as i32 - 32;
     let m = if e >= 0 { d >> e } else { d << -e } as u32;
     let r = div_u64_u32(u64::MAX >> 1, m) as i64; // (2^31, 2^32)
-                                                  // Weights times 2^(63 + e): coordinate differences (below 2^28) times r, below 2^60, with
-                                                  // det's sign; then shifted alike by t so the largest is below 2^30.
     let sign = det.signum();
-    let w = [dy2, -dy1, -dx2, dx1].map(|c| sign * c * r);
-    let big = w.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
-    let t = bit_length(big).saturating_sub(30);
-    let w = w.map(|c| c >> t);
-    // A step in Q.24 per pixel is the gradient times 2^(12 + 24): the weighted sum (below 2^63:
-    // two products below 2^62) times 2^(t + 36 - 63 - e).
-    let sh = 27 + e - t as i32;
-    let scale = |sum: i64| -> i64 {
+    // A step in Q.24 per pixel is the gradient times 2^(12 + 24): for a product `p` of a plane's
+    // numerator and `r` (shifted down by t), p 2^(t + 36 - 63 - e). Huge gradients are kept
+    // modulo 2^64 (see the module).
+    let sh = 27 + e; // >= -4
+    let scale = |sum: i64, t: u32| -> i64 {
+        let sh = sh - t as i32;
         if sh >= 0 {
             sum >> sh.min(63)
         } else if sh > -64 {
-            sum << -sh // huge gradients, kept modulo 2^64 (see the module)
+            sum << -sh
         } else {
             0 // a multiple of 2^64
         }
     };
+    // The extent below 2^28: 32-bit arithmetic.
+    let extent = [dx1, dy1, dx2, dy2]
+        .map(|c| (c as i32).unsigned_abs())
+        .into_iter()
+        .max()
+        .unwrap_or(0);
+    // Both sides below 2^63: (2^28 + 2^12) 2^28 and 2^57 2^6.
+    let thin = (extent + ONE as u32) as u64 * extent as u64 > d << ASPECT_BITS;
+    // Weights times 2^(63 + e): coordinate differences (below 2^28) times r, below 2^60, with
+    // det's sign; then shifted alike by t so the largest is below 2^30.
+    let w = [dy2, -dy1, -dx2, dx1].map(|c| sign * c * r);
+    let big = w.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
+    let t = bit_length(big).saturating_sub(30);
+    let w = w.map(|c| c >> t);
     // The origin: the pixel holding vertex 0; (ox, oy) is that vertex's offset from the pixel's
     // centre, in [-1/2, 1/2) pixel (Q.12).
     let origin = (x0 >> SUBPIXEL_BITS, y0 >> SUBPIXEL_BITS);
@@ -119,19 +147,53 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         let v0 = v[0].values[k] as i64;
         let dv1 = v[1].values[k] as i64 - v0; // < 2^32
         let dv2 = v[2].values[k] as i64 - v0;
-        let sx = scale(dv1 * w[0] + dv2 * w[1]);
-        let sy = scale(dv1 * w[2] + dv2 * w[3]);
+        // The steps, and the offset from vertex 0 to the origin's centre, -(ox, oy) away, in
+        // accumulator units: v0 2^F - offset is the base.
+        let (sx, sy, offset) = if thin {
+            sliver_steps(
+                sign * (dv1 * dy2 - dv2 * dy1),
+                sign * (dv2 * dx1 - dv1 * dx2),
+                r,
+                e,
+                (ox, oy),
+            )
+        } else {
+            // Two products below 2^62 each. A step here is below 2^63 (the gradient is at most
+            // 2 max|dv| E / |det| < 2^39 / (E + 1 px) per Q.12 unit), so no step wraps and the
+            // offset, from the steps shifted first, is within 2^12 of the accumulator's 2^-12 of
+            // a unit: |sx / 2^12| ox < 2^62.
+            let sx = scale(dv1 * w[0] + dv2 * w[1], t);
+            let sy = scale(dv1 * w[2] + dv2 * w[3], t);
+            let offset = (sx >> SUBPIXEL_BITS) * ox + (sy >> SUBPIXEL_BITS) * oy;
+            (sx, sy, offset)
+        };
         p.step_x[k] = sx;
         p.step_y[k] = sy;
-        // At the origin's centre, -(ox, oy) from vertex 0: v0 2^F - (sx ox + sy oy) / 2^12, with
-        // the steps shifted first so the wrapping products stay exact modulo 2^64 (an error
-        // below 2^12 in the accumulator, 2^-12 of a unit).
-        let t = (sx >> SUBPIXEL_BITS)
-            .wrapping_mul(ox)
-            .wrapping_add((sy >> SUBPIXEL_BITS).wrapping_mul(oy));
-        p.base[k] = (v0 << PLANE_FRACTION).wrapping_sub(t);
+        p.base[k] = (v0 << PLANE_FRACTION).wrapping_sub(offset);
     }
     Some(p)
+}
+
+/// A sliver's steps and origin offset (see [`planes`]) from its exact numerators `a`, `b`
+/// (with `det`'s sign, below 2^61), `1 / |det| = r 2^-(63 + e)` and the origin's offset
+/// `(ox, oy)` from vertex 0: `a r` and `b r` are below 2^93, and the offset,
+/// `(a ox + b oy) r 2^(24 - 63 - e)` (39 + e >= 8), below 2^105 before its shift. Steps may be
+/// kept modulo 2^64 here, and a wrapped step cannot be scaled by a fraction, so the offset comes
+/// from the numerators.
+#[cold]
+#[inline(never)]
+fn sliver_steps(a: i64, b: i64, r: i64, e: i32, (ox, oy): (i64, i64)) -> (i64, i64, i64) {
+    let (a, b, r) = (a as i128, b as i128, r as i128);
+    let sh = 27 + e; // >= -4
+    let step = |prod: i128| -> i64 {
+        if sh >= 0 {
+            (prod >> sh) as i64
+        } else {
+            (prod << -sh) as i64 // exact in i128, then modulo 2^64
+        }
+    };
+    let offset = ((a * ox as i128 + b * oy as i128) * r) >> (39 + e);
+    (step(a * r), step(b * r), offset as i64)
 }
 
 /// An edge crossing stepped row by row: `first` is the first pixel whose centre is at or right
@@ -350,6 +412,92 @@ mod tests {
         // (its tip lies below the image: rows are clipped).
         let buf = hits(4, 4, &[[vert(1.45, 0.0), vert(1.55, 0.0), vert(1.5, 8.0)]]);
         assert_eq!(art(4, &buf), [".1..", ".1..", ".1..", ".1.."]);
+    }
+
+    /// Every drawn pixel's plane values against the exact rational ones, over random triangles
+    /// from well-shaped ones to slivers of any aspect ratio, at every scale of the guard band,
+    /// within the bound `planes` documents.
+    #[test]
+    fn planes_error_any_shape() {
+        let mut gen = crate::fixmath::xorshift(0x9e37_79b9_7f4a_7c15u64);
+        let mut next = || gen();
+        // A signed number below 2^b in magnitude, b uniform in 0..=bits.
+        fn rand(next: &mut impl FnMut() -> u64, bits: u64) -> i64 {
+            let b = next() % (bits + 1);
+            (next() as i64) >> (63 - b)
+        }
+        let (w, h) = (48i64, 48i64);
+        let (mut pixels, mut slivers) = (0u64, 0u64);
+        for _ in 0..40_000 {
+            let centre = [
+                rand(&mut next, 18).rem_euclid(w * ONE),
+                rand(&mut next, 18).rem_euclid(h * ONE),
+            ];
+            let s = next() % 27;
+            let v0 = [
+                centre[0] + rand(&mut next, s),
+                centre[1] + rand(&mut next, s),
+            ];
+            let v1 = [v0[0] + rand(&mut next, s), v0[1] + rand(&mut next, s)];
+            let v2 = if next() % 2 == 0 {
+                [v0[0] + rand(&mut next, s), v0[1] + rand(&mut next, s)]
+            } else {
+                // A sliver: a point along v0 v1 (or beyond), nudged a little off the line.
+                let f = (next() % 4096) as i64 - 1024;
+                let off = next() % 8;
+                let (ex, ey) = (rand(&mut next, off), rand(&mut next, off));
+                [
+                    v0[0] + (v1[0] - v0[0]) * f / 2048 + ex,
+                    v0[1] + (v1[1] - v0[1]) * f / 2048 + ey,
+                ]
+            };
+            let pos = [v0, v1, v2];
+            if pos.iter().flatten().any(|c| c.abs() >= 1 << 27) {
+                continue;
+            }
+            let vals: [[i32; 2]; 3] = [0; 3].map(|_| [0; 2].map(|_| rand(&mut next, 30) as i32));
+            let t: [RasterVertex<2>; 3] = [0, 1, 2].map(|k| RasterVertex {
+                x: pos[k][0] as i32,
+                y: pos[k][1] as i32,
+                values: vals[k],
+            });
+            let Some(p) = planes(&t) else { continue };
+            let det = signed_area(&t) as i128;
+            let (dx1, dy1) = ((pos[1][0] - v0[0]) as i128, (pos[1][1] - v0[1]) as i128);
+            let (dx2, dy2) = ((pos[2][0] - v0[0]) as i128, (pos[2][1] - v0[1]) as i128);
+            let extent = [dx1, dy1, dx2, dy2].iter().map(|c| c.abs()).max().unwrap();
+            slivers += ((extent + ONE as i128) * extent > det.abs() << ASPECT_BITS) as u64;
+            fill_triangle(&t, 0..h, w, |j, i0, i1| {
+                for i in i0..i1 {
+                    let (px, py) = ((i * ONE + HALF) as i128, (j * ONE + HALF) as i128);
+                    let acc = p.at(i, j);
+                    for k in 0..2 {
+                        let v0k = vals[0][k] as i128;
+                        let (dv1, dv2) = (vals[1][k] as i128 - v0k, vals[2][k] as i128 - v0k);
+                        let a = dv1 * dy2 - dv2 * dy1;
+                        let b = dv2 * dx1 - dv1 * dx2;
+                        let num = a * (px - v0[0] as i128) + b * (py - v0[1] as i128);
+                        let exact = v0k as f64 + num as f64 / det as f64;
+                        let got = acc[k] as f64 / (1u64 << PLANE_FRACTION) as f64;
+                        let dmax = dv1.abs().max(dv2.abs()) as f64;
+                        let steps = (i - p.origin.0).abs() + (j - p.origin.1).abs() + 1;
+                        let bound = dmax * (2f64.powi(-21) + 2f64.powi(-30))
+                            + steps as f64 * 2f64.powi(-24)
+                            + 2f64.powi(-12);
+                        assert!(
+                            (got - exact).abs() <= bound,
+                            "{pos:?} {vals:?} at ({i}, {j}): {got} against {exact}, bound {bound}"
+                        );
+                    }
+                }
+                pixels += (i1 - i0) as u64;
+            });
+        }
+        // Both paths and many pixels were exercised.
+        assert!(
+            slivers > 5_000 && pixels > 100_000,
+            "{slivers} slivers, {pixels} pixels"
+        );
     }
 
     #[test]

@@ -655,11 +655,10 @@ trait Sink<const N: usize> {
     ///
     /// `draw` asks this for small unclipped triangles (see [`PixelBox::is_small`]) with `key`
     /// the key of `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its corners'
-    /// convex combination (at most `d_max`) up to the planes' errors: the weights' relative
-    /// error 2^-30 times the aspect ratio (below 2^11 for a box of 32 pixels and a doubled
-    /// area of at least one pixel) times `d_max - d_min`, plus 2^-12 from the base and 2^-24 per
-    /// step, all far inside the margin. The key is monotonic in the value, so the skip changes
-    /// no pixel.
+    /// convex combination (at most `d_max`) up to the planes' error (see `raster::planes`):
+    /// below `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per pixel from the origin (at most
+    /// 33 here) plus 2^-12, far inside the margin. The key is monotonic in the value, so the
+    /// skip changes no pixel.
     fn hidden(&self, _area: &PixelBox, _key: u32) -> bool {
         false
     }
