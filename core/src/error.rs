@@ -72,11 +72,6 @@ pub enum Error {
         /// Image height.
         height: usize,
     },
-    /// A vertex belongs to more triangles than its normal sum can hold (about 2^15).
-    ValenceTooHigh {
-        /// Which vertex.
-        vertex: usize,
-    },
 }
 
 /// Names a buffer in [`Error::BufferSize`].
@@ -160,10 +155,6 @@ impl fmt::Display for Error {
             Error::BadBand { first, end, height } => write!(
                 f,
                 "rows {first}..{end} are not a non-empty range within the image height {height}"
-            ),
-            Error::ValenceTooHigh { vertex } => write!(
-                f,
-                "vertex {vertex} belongs to too many triangles: its normal sum overflows (limit about 32767)"
             ),
         }
     }

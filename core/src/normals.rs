@@ -7,7 +7,7 @@ use crate::scene::{check_positions, check_triangles, Normal, Position, VertexInd
 use crate::{BufferKind, Error};
 use fixed::types::I2F14;
 
-/// The unit face normal `normalize((B-A) x (C-A))` in Q1.16, or `None` for a zero-area triangle.
+/// The unit face normal `normalize((B-A) x (C-A))` in Q1.30, or `None` for a zero-area triangle.
 ///
 /// Coordinates are within ±2^28, so edge components are within ±2^29, the cross product's
 /// components within ±2^59 (exact in `i64`), and a zero-area triangle is detected exactly.
@@ -19,9 +19,12 @@ pub fn face_normal(a: Position, b: Position, c: Position) -> Option<[i32; 3]> {
         e1[2] * e2[0] - e1[0] * e2[2],
         e1[0] * e2[1] - e1[1] * e2[0],
     ];
-    // Q1.30 unit vector, rounded to Q1.16 (|component| <= 2^16).
-    normalize_q30_i64(n).map(|u| u.map(|c| (c + (1 << 13)) >> 14))
+    normalize_q30_i64(n)
 }
+
+/// A vertex whose face normals sum to a vector shorter than this (2^-12 of a unit, in Q1.30)
+/// gets the zero normal: its faces cancel, and the sum's direction is rounding noise.
+pub const CANCELLED_SUM: i64 = 1 << 18;
 
 fn sub(a: Position, b: Position) -> [i64; 3] {
     [
@@ -32,11 +35,12 @@ fn sub(a: Position, b: Position) -> [i64; 3] {
 }
 
 /// Computes one unit normal per vertex into `normals`, using `sums` (one entry per vertex) as
-/// scratch for the face-normal sums (Q1.16 per component).
+/// scratch for the face-normal sums (Q1.30 per component: a vertex of all 2^24 triangles sums
+/// below 2^54, so no mesh the core accepts overflows them).
 ///
-/// A zero-area triangle adds nothing. A vertex whose sum is zero (it belongs to no triangle, or
-/// its faces cancel, as a triangle and its mirror image do) gets the zero normal: point lights
-/// then give it no diffuse or specular light, only ambient.
+/// A zero-area triangle adds nothing. A vertex whose sum is shorter than [`CANCELLED_SUM`]
+/// (it belongs to no triangle, or its faces cancel, as a triangle and its mirror image do) gets
+/// the zero normal: point lights then give it no diffuse or specular light, only ambient.
 ///
 /// ```
 /// use fixshade_core::{vertex_normals, Normal};
@@ -50,7 +54,7 @@ pub fn vertex_normals<I: VertexIndex>(
     positions: &[Position],
     triangles: &[[I; 3]],
     normals: &mut [Normal],
-    sums: &mut [[i32; 3]],
+    sums: &mut [[i64; 3]],
 ) -> Result<(), Error> {
     for (buf, len) in [
         (BufferKind::Normals, normals.len()),
@@ -73,19 +77,19 @@ pub fn vertex_normals<I: VertexIndex>(
             continue;
         };
         for v in [a, b, c] {
-            let s = &mut sums[v];
             for k in 0..3 {
-                s[k] = s[k]
-                    .checked_add(n[k])
-                    .ok_or(Error::ValenceTooHigh { vertex: v })?;
+                sums[v][k] += n[k] as i64;
             }
         }
     }
     for (n, s) in normals.iter_mut().zip(sums.iter()) {
-        *n = match normalize_q30_i64([s[0] as i64, s[1] as i64, s[2] as i64]) {
+        // Shorter than 2^18 only if every component is; then the squares sum below 3 2^36.
+        let cancelled = s.iter().all(|c| c.unsigned_abs() < CANCELLED_SUM as u64)
+            && s.iter().map(|c| c * c).sum::<i64>() < CANCELLED_SUM * CANCELLED_SUM;
+        *n = match normalize_q30_i64(*s) {
             // Q1.30 rounded to Q1.14.
-            Some(u) => u.map(|c| I2F14::from_bits(((c + (1 << 15)) >> 16) as i16)),
-            None => [I2F14::ZERO; 3],
+            Some(u) if !cancelled => u.map(|c| I2F14::from_bits(((c + (1 << 15)) >> 16) as i16)),
+            _ => [I2F14::ZERO; 3],
         };
     }
     Ok(())
@@ -111,9 +115,9 @@ mod tests {
     #[test]
     fn face_normal_is_unit_and_oriented() {
         let n = face_normal([0, 0, 0], [1000, 0, 0], [0, 1000, 0]).unwrap();
-        assert_eq!(n, [0, 0, 1 << 16]);
+        assert_eq!(n, [0, 0, 1 << 30]);
         let n = face_normal([0, 0, 0], [0, 1000, 0], [1000, 0, 0]).unwrap();
-        assert_eq!(n, [0, 0, -(1 << 16)]);
+        assert_eq!(n, [0, 0, -(1 << 30)]);
     }
 
     #[test]
@@ -129,10 +133,10 @@ mod tests {
     fn extreme_coordinates_keep_their_direction() {
         let m = crate::MAX_COORD;
         let n = face_normal([-m, -m, 0], [m, -m, 0], [-m, m, 0]).unwrap();
-        assert_eq!(n, [0, 0, 1 << 16]);
+        assert_eq!(n, [0, 0, 1 << 30]);
         // A tiny triangle far from the origin.
         let n = face_normal([m, m, m], [m - 1, m, m], [m, m - 1, m]).unwrap();
-        assert_eq!(n, [0, 0, 1 << 16]);
+        assert_eq!(n, [0, 0, 1 << 30]);
     }
 
     #[test]
@@ -156,6 +160,55 @@ mod tests {
         let mut sums = [[0; 3]; 3];
         vertex_normals(&p, &t, &mut normals, &mut sums).unwrap();
         assert!(normals.iter().all(|n| n.iter().all(|c| *c == I2F14::ZERO)));
+    }
+
+    /// Two faces folded onto each other meet at an edge; their normals nearly cancel. The sum's
+    /// direction is kept to well within 1e-3 while it is longer than the threshold, and the zero
+    /// normal is given below it (a case the random-scene test found: Q1.16 face normals put a
+    /// sum of 1.2e-4 0.05 rad off, and the specular light 30 % off).
+    #[test]
+    fn nearly_cancelling_faces() {
+        let (a, b) = ([0, 0, 0], [1 << 24, 0, 0]);
+        let mut worst = 0.0f64;
+        for k in 0..200 {
+            // The second face's far corner lifted off the first's plane by `lift`, on its side.
+            let lift = 1i32 << (k % 20);
+            let c = [(k * 7919) % (1 << 20) + (1 << 22), 1 << 24, 0];
+            let d = [(k * 104_729) % (1 << 20) + (1 << 22), 1 << 24, lift];
+            let p = [a, b, c, d];
+            let t: [[u16; 3]; 2] = [[0, 1, 2], [0, 3, 1]];
+            let mut normals = [Normal::default(); 4];
+            let mut sums = [[0; 3]; 4];
+            vertex_normals(&p, &t, &mut normals, &mut sums).unwrap();
+            // The exact sum at vertex 0, in f64.
+            let unit = |v: [f64; 3]| {
+                let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                v.map(|c| c / l)
+            };
+            let face = |p: [i32; 3], q: [i32; 3], r: [i32; 3]| {
+                let e1 = [0, 1, 2].map(|i| (q[i] - p[i]) as f64);
+                let e2 = [0, 1, 2].map(|i| (r[i] - p[i]) as f64);
+                unit([
+                    e1[1] * e2[2] - e1[2] * e2[1],
+                    e1[2] * e2[0] - e1[0] * e2[2],
+                    e1[0] * e2[1] - e1[1] * e2[0],
+                ])
+            };
+            let (f1, f2) = (face(a, b, c), face(a, d, b));
+            let sum = [0, 1, 2].map(|i| f1[i] + f2[i]);
+            let len = (sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]).sqrt();
+            let got = as_f64(&normals[0]);
+            let limit = CANCELLED_SUM as f64 / (1u64 << 30) as f64;
+            if len < limit * 0.99 {
+                assert_eq!(got, [0.0; 3], "sum {len:e}");
+            } else if len > limit * 1.01 {
+                let want = unit(sum);
+                let err = (0..3).map(|i| (got[i] - want[i]).abs()).fold(0.0, f64::max);
+                worst = worst.max(err);
+            }
+        }
+        // Q1.14 output rounding is 3e-5; the sums' own rounding adds at most 2^-30 per face.
+        assert!(worst < 1e-4, "worst {worst:e}");
     }
 
     #[test]

@@ -17,7 +17,7 @@ fn stages(c: &mut Criterion) {
     let s = scene.scene().unwrap();
     let (w, h) = (scene.width, scene.height);
     let mut buf = CoreBuffers::new(&scene);
-    let mut sums = vec![[0i32; 3]; scene.positions.len()];
+    let mut sums = vec![[0i64; 3]; scene.positions.len()];
     let mut normals = scene.normals.clone();
     c.bench_function("normals", |b| {
         b.iter(|| {

@@ -100,7 +100,7 @@ impl CoreScene {
             .map(|c| c.map(U4F12::saturating_from_num))
             .collect();
         let mut normals = vec![[I2F14::ZERO; 3]; positions.len()];
-        let mut sums = vec![[0i32; 3]; positions.len()];
+        let mut sums = vec![[0i64; 3]; positions.len()];
         vertex_normals(&positions, &d.triangles, &mut normals, &mut sums)
             .map_err(|e| SceneError(format!("normals: {e}")))?;
         let bg = d

@@ -55,12 +55,11 @@ pub struct RefImage {
     pub covered: Vec<bool>,
 }
 
-/// Vertex normals by the contract (rule 6), in f32. A sum that cancels to rounding noise (below
-/// 1e-5 of the number of faces it adds, as a triangle and its mirror give) is taken as zero,
-/// the contract's fallback, instead of a random direction.
+/// Vertex normals by the contract (rule 6), in f32: a sum shorter than 2^-12 (its faces cancel,
+/// as a triangle and its mirror do, and its direction is rounding noise) gives the zero normal.
+/// f32's own noise in a sum of k unit normals is about k 6e-8, far below that.
 pub fn vertex_normals(p: &[V3], tris: &[[u32; 3]]) -> Vec<V3> {
     let mut n = vec![[0.0f32; 3]; p.len()];
-    let mut count = vec![0u32; p.len()];
     for t in tris {
         let [a, b, c] = t.map(|i| p[i as usize]);
         let f = cross(sub(b, a), sub(c, a));
@@ -70,13 +69,11 @@ pub fn vertex_normals(p: &[V3], tris: &[[u32; 3]]) -> Vec<V3> {
         let f = normalize(f);
         for &i in t {
             n[i as usize] = add(n[i as usize], f);
-            count[i as usize] += 1;
         }
     }
     n.into_iter()
-        .zip(count)
-        .map(|(s, k)| {
-            if dot(s, s).sqrt() <= 1e-5 * k as f32 {
+        .map(|s| {
+            if dot(s, s).sqrt() < 2f32.powi(-12) {
                 [0.0; 3]
             } else {
                 normalize(s)

@@ -485,8 +485,9 @@ fn other_bad_invocations() {
 }
 
 #[test]
-fn mesh_too_large_for_the_format_names_the_limit() {
-    // 40000 triangles around one vertex: its normal sum (Q1.16 per face, in i32) overflows.
+fn a_vertex_of_40000_triangles_renders() {
+    // 40000 triangles around one vertex: its normal sum (Q1.30 per face, in i64) holds them,
+    // and the fan's normal there is the plane's.
     let d = dir("valence");
     let mut text = String::from("v 0 0 0\n");
     let n = 40_000;
@@ -497,8 +498,14 @@ fn mesh_too_large_for_the_format_names_the_limit() {
     for k in 0..n {
         text.push_str(&format!("f 1 {} {}\n", k + 2, k + 3));
     }
-    fails(
-        &write(&d, "fan.obj", &text),
-        &["vertex 0", "too many triangles", "32767"],
-    );
+    let obj = write(&d, "fan.obj", &text);
+    let scene = fixshade::load::obj::parse_obj(&text).unwrap();
+    let core = fixshade::CoreScene::from_desc(&fixshade::load::framed_scene(scene)).unwrap();
+    assert_eq!(core.normals[0].map(|c| c.to_bits()), [0, 0, 1 << 14]);
+    let out = d.join("fan.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args(["render", obj.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

@@ -7,6 +7,12 @@
 //! and the others are within a mean error of 1 level; pixels only one image draws (a centre
 //! within rounding of an edge) at most 2% of the object pixels + 4.
 //!
+//! Scenes where a vertex sees a light within 2^-10 of grazing (`N.L` near 0, where the light
+//! model steps: the specular gate `[N.L > 0]`, the whole specular light when `n = 0`) are
+//! checked for coverage and background only: the core's normals are good to about 1e-4
+//! (Q1.14), so which side of the step such a vertex takes is rounding, and in Gouraud shading
+//! it colours its whole fan (a seen case: a lone triangle at `N.L = 4e-6` under a far light).
+//!
 //! Outliers are the worst pixels: every pixel off by more than 16 is one, and the rest of the
 //! budget goes to the next worst. A depth tie need not be exact to flip a pixel: where two
 //! slivers of a folded mesh overlap 5e-4 apart in depth, the core's corners snapped to 1/4096
@@ -56,6 +62,28 @@ prop_compose! {
     }
 }
 
+/// Whether a vertex of a triangle sees a light within 2^-10 of `N.L = 0` (see the module).
+fn grazing(scene: &SceneDesc) -> bool {
+    let p: Vec<[f32; 3]> = scene
+        .positions
+        .iter()
+        .map(|v| v.map(|c| c as f32))
+        .collect();
+    let normals = fixshade::reference::vertex_normals(&p, &scene.triangles);
+    scene.triangles.iter().flatten().any(|&i| {
+        let (n, v) = (
+            normals[i as usize].map(f64::from),
+            scene.positions[i as usize],
+        );
+        scene.lights.iter().any(|light| {
+            let l = [0, 1, 2].map(|k| light.position[k] - v[k]);
+            let len = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+            let nl = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2]) / len;
+            len > 0.0 && nl.abs() < 2f64.powi(-10)
+        })
+    })
+}
+
 fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     let Ok(core_scene) = fixshade::CoreScene::from_desc(scene) else {
         // A refused scene (up parallel to the view, say) must be refused by both: validation is
@@ -80,6 +108,13 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
         }
     }
     let object = both + one;
+    prop_assert!(
+        one as f64 <= 0.02 * object as f64 + 4.0,
+        "{one} of {object} pixels drawn by one renderer only"
+    );
+    if options.components != Components::AMBIENT && grazing(scene) {
+        return Ok(()); // colours at a step of the light model: coverage only
+    }
     let budget = (0.02 * both as f64) as usize + 2;
     let off16 = errors.iter().filter(|e| e.0 > 16).count();
     prop_assert!(off16 <= budget, "{off16} of {both} pixels off by > 16");
@@ -92,10 +127,6 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
         smooth.iter().map(|e| e.1 as u64).sum::<u64>() as f64 / (3 * smooth.len()) as f64
     };
     prop_assert!(mean <= 1.0, "mean {mean} over {} pixels", smooth.len());
-    prop_assert!(
-        one as f64 <= 0.02 * object as f64 + 4.0,
-        "{one} of {object} pixels drawn by one renderer only"
-    );
     Ok(())
 }
 
