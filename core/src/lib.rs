@@ -84,7 +84,7 @@ pub use scene::{
     Color, Components, Culling, Lens, Light, Material, Mesh, Normal, Options, Position, Precision,
     Shading, VertexIndex, MAX_COORD, MAX_IMAGE_DIM, MAX_LIGHTS, MAX_LIGHT_COORD,
 };
-pub use vertex::ProjectedVertex;
+pub use vertex::{ProjectedVertex, VertexSlot};
 
 pub use embedded_graphics_core::pixelcolor::{Rgb565, Rgb888, RgbColor};
 pub use fixed;

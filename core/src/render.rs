@@ -11,7 +11,7 @@ use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
     MAX_LIGHT_COORD,
 };
-use crate::vertex::{light_vertex, project_vertex, ProjectedVertex};
+use crate::vertex::{light_vertex, project_vertex, ProjectedVertex, VertexSlot};
 use crate::{BufferKind, Error};
 use core::ops::Range;
 use embedded_graphics_core::pixelcolor::{PixelColor, Rgb888};
@@ -225,6 +225,21 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
     }
 
+    /// Vertex `k` of a streaming frame, from `cache` (a power of two long, or empty) or
+    /// transformed now and kept there.
+    #[inline]
+    fn streamed_vertex(&self, k: usize, cache: &mut [VertexSlot]) -> ProjectedVertex {
+        let Some(slot) = cache.get_mut(k & cache.len().wrapping_sub(1)) else {
+            return self.vertex_stage(k);
+        };
+        if let Some(v) = slot.get(k) {
+            return v;
+        }
+        let v = self.vertex_stage(k);
+        *slot = VertexSlot::new(k, v);
+        v
+    }
+
     /// The row groups of `band` (inclusive) for [`Frame::may_reach`]: all of them for a cached
     /// frame.
     fn band_groups(&self, band: &Range<i64>) -> (u8, u8) {
@@ -282,6 +297,22 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         colors: &mut [C],
         depth: &mut [u32],
     ) -> Result<(), Error> {
+        self.render_band_with_cache(rows, colors, depth, &mut [])
+    }
+
+    /// [`Frame::render_band`] for a streaming frame ([`Frame::new_streaming`]) with a cache of
+    /// transformed vertices: `cache.len()` slots, rounded down to a power of two, direct-mapped
+    /// by vertex index. A vertex shared by neighbouring triangles of the band is then mostly
+    /// transformed once in the band instead of once per triangle. The cache holds nothing
+    /// between calls (it is emptied first), and the pixels are those of `render_band`.
+    /// A frame with a vertex buffer ignores it.
+    pub fn render_band_with_cache<C: PixelColor + From<Rgb888>>(
+        &self,
+        rows: Range<usize>,
+        colors: &mut [C],
+        depth: &mut [u32],
+        cache: &mut [VertexSlot],
+    ) -> Result<(), Error> {
         let (w, h) = (self.width(), self.height());
         if rows.start >= rows.end || rows.end > h {
             return Err(Error::BadBand {
@@ -313,6 +344,12 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         };
         let band = target.rows.clone();
         let rays = self.projection.rays();
+        let slots = match cache.len() {
+            0 => 0,
+            n => 1 << n.ilog2(),
+        };
+        let cache = &mut cache[..slots];
+        cache.fill(VertexSlot::EMPTY);
         match self.options.shading {
             Shading::Gouraud => {
                 let gouraud = Gouraud {
@@ -322,7 +359,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     target: &mut target,
                     fragment: &gouraud,
                 };
-                self.draw::<3, 4>(band, GouraudAttrs, &mut sink)
+                self.draw::<3, 4>(band, GouraudAttrs, &mut sink, cache)
             }
             Shading::Phong => {
                 let phong = Phong {
@@ -334,7 +371,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     target: &mut target,
                     fragment: &phong,
                 };
-                self.draw::<6, 7>(band, PhongAttrs, &mut sink)
+                self.draw::<6, 7>(band, PhongAttrs, &mut sink, cache)
             }
         }
         Ok(())
@@ -367,7 +404,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             width: w,
             first,
         };
-        self.draw::<3, 4>(first..rows.end as i64, GouraudAttrs, &mut sink);
+        self.draw::<3, 4>(first..rows.end as i64, GouraudAttrs, &mut sink, &mut []);
         Ok(())
     }
 
@@ -380,6 +417,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         band: Range<i64>,
         attrs: impl Attributes<K>,
         sink: &mut impl Sink<N>,
+        cache: &mut [VertexSlot],
     ) {
         const { assert!(N == K + 1) };
         let width = self.width() as i64;
@@ -403,7 +441,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             let pv: [&ProjectedVertex; 3] = match self.vertices {
                 Vertices::Cached(v) => [&v[idx[0]], &v[idx[1]], &v[idx[2]]],
                 Vertices::Rows { .. } => {
-                    owned = idx.map(|i| self.vertex_stage(i));
+                    owned = idx.map(|i| self.streamed_vertex(i, cache));
                     [&owned[0], &owned[1], &owned[2]]
                 }
             };

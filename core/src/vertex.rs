@@ -27,6 +27,43 @@ pub struct ProjectedVertex {
     pub(crate) inv_z: u32,
 }
 
+/// One slot of a streaming frame's vertex cache (see [`crate::Frame::render_band_with_cache`]):
+/// a mesh vertex's index and its [`ProjectedVertex`]. 44 bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VertexSlot {
+    index: u32,
+    vertex: ProjectedVertex,
+}
+
+impl VertexSlot {
+    /// An empty slot, for initializing caches in `static`s or arrays.
+    pub const EMPTY: VertexSlot = VertexSlot {
+        index: u32::MAX, // meshes have at most 2^24 vertices
+        vertex: ProjectedVertex::ZERO,
+    };
+
+    /// The vertex held for mesh vertex `index`, if this slot holds it.
+    #[inline]
+    pub(crate) fn get(&self, index: usize) -> Option<ProjectedVertex> {
+        (self.index as usize == index).then_some(self.vertex)
+    }
+
+    /// A slot holding `vertex` for mesh vertex `index` (below 2^24).
+    #[inline]
+    pub(crate) fn new(index: usize, vertex: ProjectedVertex) -> VertexSlot {
+        VertexSlot {
+            index: index as u32,
+            vertex,
+        }
+    }
+}
+
+impl Default for VertexSlot {
+    fn default() -> Self {
+        VertexSlot::EMPTY
+    }
+}
+
 impl ProjectedVertex {
     /// A zeroed entry, for initializing scratch in `static`s.
     pub const ZERO: ProjectedVertex = ProjectedVertex {

@@ -5,7 +5,7 @@ use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Size};
 use embedded_graphics_core::pixelcolor::{PixelColor, Rgb565, Rgb888};
 use embedded_graphics_core::Pixel;
-use fixshade_core::{draw_band, Frame, ProjectedVertex};
+use fixshade_core::{draw_band, Frame, ProjectedVertex, VertexSlot};
 use fixshade_tests::*;
 use std::convert::Infallible;
 
@@ -135,13 +135,16 @@ fn bands_drive_a_draw_target() {
 }
 
 /// Streaming frames (one byte per vertex, corners transformed again per band) give the cached
-/// frame's pixels exactly, band by band, including images taller than 254 rows (row groups).
+/// frame's pixels exactly, band by band, including images taller than 254 rows (row groups),
+/// with or without a vertex cache of any size (one cache shared by every band and frame, so a
+/// stale slot would show).
 #[test]
 fn streaming_frames_match_cached_frames() {
     let mut scenes = vec![fixshade::load::default_scene().unwrap()];
     if let Some(s) = course_scene() {
         scenes.push(s);
     }
+    let mut cache = vec![VertexSlot::EMPTY; 64];
     for (k, mut scene) in scenes.into_iter().enumerate() {
         scene.image = if k == 0 { [120, 300] } else { [240, 240] };
         let core = fixshade::CoreScene::from_desc(&scene).unwrap();
@@ -154,9 +157,31 @@ fn streaming_frames_match_cached_frames() {
             let mut full = vec![Rgb565::new(0, 0, 0); w * h];
             let mut depth = vec![0u32; w * h];
             cached.render(&mut full, &mut depth).unwrap();
+            // A cached frame ignores a vertex cache.
+            let mut again = vec![Rgb565::new(0, 0, 0); w * h];
+            cached
+                .render_band_with_cache(0..h, &mut again, &mut depth, &mut cache)
+                .unwrap();
+            assert!(
+                again == full,
+                "{shading:?} cached frame with a vertex cache"
+            );
             let mut rows = vec![0u8; core.positions.len()];
             let streaming = Frame::new_streaming(&s, o, w, h, &mut rows).unwrap();
-            for band in [1usize, 8, 37] {
+            // The middle row first and last: the next shading's frame draws it first again, with
+            // this one's vertices left in the cache.
+            let middle = |cache: &mut [VertexSlot]| {
+                let (mut c, mut d) = (vec![Rgb565::new(0, 0, 0); w], vec![0u32; w]);
+                streaming
+                    .render_band_with_cache(h / 2..h / 2 + 1, &mut c, &mut d, cache)
+                    .unwrap();
+                assert!(
+                    c == full[h / 2 * w..(h / 2 + 1) * w],
+                    "{shading:?} middle row"
+                );
+            };
+            middle(&mut cache);
+            for (band, slots) in [(1usize, 0usize), (1, 32), (8, 0), (8, 1), (8, 5), (37, 64)] {
                 let mut c = vec![Rgb565::new(0, 0, 0); w * band];
                 let mut d = vec![0u32; w * band];
                 let mut y = 0;
@@ -164,15 +189,21 @@ fn streaming_frames_match_cached_frames() {
                     let end = (y + band).min(h);
                     let n = (end - y) * w;
                     streaming
-                        .render_band(y..end, &mut c[..n], &mut d[..n])
+                        .render_band_with_cache(
+                            y..end,
+                            &mut c[..n],
+                            &mut d[..n],
+                            &mut cache[..slots],
+                        )
                         .unwrap();
                     assert!(
-                        c[..n] == full[y * w..end * w],
-                        "{shading:?} band {band} rows {y}..{end}"
+                        c[..n] == full[y * w..end * w] && d[..n] == depth[y * w..end * w],
+                        "{shading:?} band {band} cache {slots} rows {y}..{end}"
                     );
                     y = end;
                 }
             }
+            middle(&mut cache);
         }
     }
 }

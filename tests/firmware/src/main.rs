@@ -7,7 +7,7 @@
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use fixshade_core::{Components, Culling, Frame, Options, Rgb565, Shading};
+use fixshade_core::{Components, Culling, Frame, Options, Rgb565, Shading, VertexSlot};
 use panic_semihosting as _;
 
 #[allow(dead_code)]
@@ -114,11 +114,17 @@ fn band_frame(
     options: Options,
     k: usize,
 ) -> Result<u64, fixshade_core::Error> {
-    const MAX_BAND: usize = 4;
+    // 3 rows and 32 cache slots (10.7 KB with the row bytes) are what fits the microbit's
+    // 16 KiB next to the stack: 4 rows with 32 slots overflow it. Measured on the course scene,
+    // 3 rows with the cache take 18 % fewer instructions (Gouraud) than 4 rows without.
+    const MAX_BAND: usize = 3;
+    const VERTEX_CACHE: usize = 32;
     let k = k.clamp(1, MAX_BAND);
     let mut rows = [0u8; scene::VERTICES];
     let mut colors = [Rgb565::new(0, 0, 0); W * MAX_BAND];
     let mut depth = [0u32; W * MAX_BAND];
+    // Transformed vertices shared by neighbouring triangles of a band (44 bytes a slot).
+    let mut cache = [VertexSlot::EMPTY; VERTEX_CACHE];
     let mut hash = FNV_OFFSET;
     probe_start();
     let frame = Frame::new_streaming(scene, options, W, H, &mut rows)?;
@@ -126,7 +132,7 @@ fn band_frame(
     while y < H {
         let end = (y + k).min(H);
         let n = (end - y) * W;
-        frame.render_band(y..end, &mut colors[..n], &mut depth[..n])?;
+        frame.render_band_with_cache(y..end, &mut colors[..n], &mut depth[..n], &mut cache)?;
         hash = fnv(hash, &colors[..n]);
         y = end;
     }
@@ -166,5 +172,5 @@ fn full_frame(
     scene: &fixshade_core::Scene<'static, scene::Index>,
     options: Options,
 ) -> Result<u64, fixshade_core::Error> {
-    band_frame(scene, options, 4)
+    band_frame(scene, options, 3)
 }
