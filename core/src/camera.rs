@@ -1,6 +1,6 @@
 //! Stage 2: the look-at camera and the pinhole projection.
 
-use crate::fixmath::{div_i64_u32, div_u64_u32, normalize_q30_i64};
+use crate::fixmath::{div_i64_u32, div_u64_u32, mul_wide, normalize_q30_i64};
 use crate::scene::{Lens, Position, MAX_COORD, MAX_IMAGE_DIM};
 use crate::Error;
 
@@ -128,7 +128,10 @@ impl Camera {
     pub fn to_camera(&self, p: Position) -> [i32; 3] {
         let q = [0, 1, 2].map(|k| p[k] as i64 - self.eye[k] as i64);
         self.basis.map(|row| {
-            let dot = row[0] as i64 * q[0] + row[1] as i64 * q[1] + row[2] as i64 * q[2];
+            // q below 2^29.8 fits i32: three 32 x 32-bit products.
+            let dot = mul_wide(row[0], q[0] as i32)
+                + mul_wide(row[1], q[1] as i32)
+                + mul_wide(row[2], q[2] as i32);
             ((dot + (1 << 29)) >> 30) as i32
         })
     }

@@ -103,9 +103,7 @@ pub fn normalize_q15_coarse(v: [i32; 3]) -> Option<[i32; 3]> {
 
 #[inline]
 fn normalize_q15_steps<const STEPS: u32>(v: [i32; 3]) -> Option<[i32; 3]> {
-    let s = (v[0] as i64 * v[0] as i64) as u64
-        + (v[1] as i64 * v[1] as i64) as u64
-        + (v[2] as i64 * v[2] as i64) as u64;
+    let s = mul_wide(v[0], v[0]) as u64 + mul_wide(v[1], v[1]) as u64 + mul_wide(v[2], v[2]) as u64;
     let (y, e) = rsqrt_steps::<STEPS>(s)?;
     // v_i * y * 2^-e is the unit component; in Q1.15 that is (v_i * y) >> (e - 15).
     // |v_i| <= 2^31 and y <= 2^31 + small, so the product is below 2^63. e - 15 is in 16..=47.
@@ -205,10 +203,52 @@ fn mul_32x32(a: u64, b: u64) -> u64 {
     {
         a * b
     }
-    #[cfg(not(target_pointer_width = "64"))]
+    #[cfg(all(not(target_pointer_width = "64"), not(armv6m)))]
     {
         (a as u32 as u64) * (b as u32 as u64)
     }
+    #[cfg(armv6m)]
+    {
+        mul_u32_wide_narrow(a as u32, b as u32)
+    }
+}
+
+/// `a b` exactly for 32-bit factors: the plain widening product (one `smull` on a Cortex-M3,
+/// one `imul` on x86-64), or on ARMv6-M (Cortex-M0, whose only multiply keeps the low 32
+/// bits) [`mul_i32_wide_narrow`] instead of the library's 64 x 64-bit call, at about a third
+/// of its instructions. The same value on every target.
+#[inline]
+pub fn mul_wide(a: i32, b: i32) -> i64 {
+    #[cfg(not(armv6m))]
+    {
+        a as i64 * b as i64
+    }
+    #[cfg(armv6m)]
+    {
+        mul_i32_wide_narrow(a, b)
+    }
+}
+
+/// `a b` for `u32` factors from four 16 x 16-bit products (each exact in 32 bits).
+#[inline]
+pub fn mul_u32_wide_narrow(a: u32, b: u32) -> u64 {
+    let (al, ah) = (a & 0xffff, a >> 16);
+    let (bl, bh) = (b & 0xffff, b >> 16);
+    let (ll, hh) = (al * bl, ah * bh);
+    // The middle terms sum below 2^33: keep the carry.
+    let (mid, carry) = (al * bh).overflowing_add(ah * bl);
+    let (lo, c) = ll.overflowing_add(mid << 16);
+    let hi = hh + (mid >> 16) + ((carry as u32) << 16) + c as u32; // the product is < 2^64
+    ((hi as u64) << 32) | lo as u64
+}
+
+/// `a b` for `i32` factors from [`mul_u32_wide_narrow`]: as unsigned, a negative factor
+/// stands for itself plus 2^32, so the high word loses the other factor once for each.
+#[inline]
+pub fn mul_i32_wide_narrow(a: i32, b: i32) -> i64 {
+    let u = mul_u32_wide_narrow(a as u32, b as u32);
+    let fix = ((a >> 31) as u32 & b as u32).wrapping_add((b >> 31) as u32 & a as u32);
+    u.wrapping_sub((fix as u64) << 32) as i64
 }
 
 /// `floor(n / d)` for `d > 0`, exact. Every division of the render path is a 64-bit dividend
@@ -322,6 +362,48 @@ pub(crate) fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
 mod tests {
     extern crate std;
     use super::*;
+
+    /// The 16-bit-halves products (ARMv6-M) against the native widening ones, at the edges and
+    /// over random factors.
+    #[test]
+    fn narrow_multiplies_are_exact() {
+        let edges = [
+            0,
+            1,
+            -1,
+            2,
+            0xffff,
+            0x10000,
+            i32::MAX,
+            i32::MIN,
+            i32::MIN + 1,
+            -0x10000,
+        ];
+        for &a in &edges {
+            for &b in &edges {
+                assert_eq!(mul_i32_wide_narrow(a, b), a as i64 * b as i64, "{a} {b}");
+                let (ua, ub) = (a as u32, b as u32);
+                assert_eq!(
+                    mul_u32_wide_narrow(ua, ub),
+                    ua as u64 * ub as u64,
+                    "{ua} {ub}"
+                );
+            }
+        }
+        let mut next = xorshift(0x0123_4567_89ab_cdefu64);
+        for _ in 0..1_000_000 {
+            let (x, y) = (next(), next());
+            let (a, b) = ((x as i32) >> (x >> 59), (y as i32) >> (y >> 59));
+            assert_eq!(mul_i32_wide_narrow(a, b), a as i64 * b as i64, "{a} {b}");
+            assert_eq!(mul_wide(a, b), a as i64 * b as i64);
+            let (ua, ub) = (x as u32, y as u32);
+            assert_eq!(
+                mul_u32_wide_narrow(ua, ub),
+                ua as u64 * ub as u64,
+                "{ua} {ub}"
+            );
+        }
+    }
 
     fn rel(a: f64, b: f64) -> f64 {
         ((a - b) / b).abs()

@@ -6,7 +6,7 @@
 //! cancels; colours and Gouraud intensities are divided by `d / 2^s`.
 
 use crate::camera::RAY_FRACTION;
-use crate::fixmath::{normalize_q15, normalize_q15_coarse};
+use crate::fixmath::{mul_wide, normalize_q15, normalize_q15_coarse};
 use crate::light::{to_u8, LightModel};
 use crate::raster::PLANE_FRACTION;
 use crate::render::Scale;
@@ -106,7 +106,8 @@ pub(crate) fn phong(
     for (dst, light) in l.iter_mut().zip(model.lights.iter()) {
         // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61.
         let sh = light.cam_exp - 2 - exp as i32;
-        let ld = light.cam.map(|c| c as i64 * d);
+        // d is below 2^31 at a drawn pixel (the planes' error bound), so it fits i32.
+        let ld = light.cam.map(|c| mul_wide(c, d as i32));
         let to_light = if sh >= 0 {
             // The light term dominates: scale the ray down instead (|.| < 2^61).
             let s = sh.min(63) as u32;

@@ -7,7 +7,7 @@
 //! the final clamp to 1 makes the saturated result exact.
 
 use crate::camera::Camera;
-use crate::fixmath::{mul_sat_u64, powi_q30};
+use crate::fixmath::{mul_sat_u64, mul_wide, powi_q30};
 use crate::scene::{Components, Light, Material, MAX_LIGHTS};
 use heapless::Vec;
 
@@ -135,7 +135,7 @@ impl LightModel {
 /// Dot product of two Q1.15 vectors in Q2.30.
 #[inline]
 pub(crate) fn dot(a: [i32; 3], b: [i32; 3]) -> i64 {
-    a[0] as i64 * b[0] as i64 + a[1] as i64 * b[1] as i64 + a[2] as i64 * b[2] as i64
+    mul_wide(a[0], b[0]) + mul_wide(a[1], b[1]) + mul_wide(a[2], b[2])
 }
 
 /// The 8-bit value `round(255 I)` of a Q16 intensity in [0, 65536].

@@ -3,7 +3,7 @@
 
 use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION};
-use crate::fixmath::{bit_length, div_u64_u32};
+use crate::fixmath::{bit_length, div_u64_u32, mul_wide};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex, PLANE_FRACTION};
@@ -544,7 +544,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 r.values[1 + k] = if affine {
                     a[k] // screen-space affine: the attribute itself
                 } else {
-                    let aw = a[k] as i64 * d; // < 2^46
+                    let aw = mul_wide(a[k], d as i32); // < 2^46
                     ((aw + ((1i64 << s) >> 1)) >> s) as i32
                 };
             }
