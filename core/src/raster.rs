@@ -84,11 +84,11 @@ const ASPECT_BITS: u32 = 6;
 ///   axis, that costs at most `4 max|dv| (E + 1 px) E / |det| 2^-29`, so below `max|dv| 2^-21`
 ///   when `(E + 1 px) E <= |det| 2^6` ([`ASPECT_BITS`]).
 /// - Exact (slivers): `a` and `b` are exact and `a r`, `b r` are 96-bit products (`i128`), so
-///   only the common `r` error remains, whatever the aspect ratio. Rare, so its cost is not
-///   felt.
+///   only the common `r` error remains, whatever the aspect ratio; its cost falls on slivers
+///   alone.
 ///
 /// Either way each step is then truncated to 2^-24 of a unit per pixel (at most `D 2^-24` at
-/// `D` pixels from the origin) and the base is within 2^-12 of a unit. So at every drawn pixel
+/// a pixel `D = |di| + |dj|` steps from the origin) and the base is within 2^-12 of a unit. So at every drawn pixel
 /// centre the value is its corners' convex combination within
 /// `max|dv| (2^-21 + 2^-30) + (D + 1) 2^-24 + 2^-12` (tested by `planes_error_any_shape`).
 pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<N>> {
