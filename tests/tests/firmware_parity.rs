@@ -203,6 +203,12 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
             .and_then(|r| r.split_whitespace().next())
             .unwrap_or("?")
             .to_string();
+        let stack = text
+            .lines()
+            .find_map(|l| l.strip_prefix("stack "))
+            .unwrap_or("?")
+            .trim()
+            .to_string();
         let sizes = Command::new("llvm-size")
             .arg(&elf)
             .output()
@@ -217,7 +223,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
                     .join(" ")
             })
             .unwrap_or_default();
-        println!("{line} instructions={insns}   (text data bss: {sizes})");
+        println!("{line} instructions={insns}   (stack {stack} bytes; text data bss: {sizes})");
         let shading = if shader == "phong" {
             Shading::Phong
         } else {

@@ -49,6 +49,45 @@ fn fnv(mut h: u64, pixels: &[Rgb565]) -> u64 {
 
 const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
 
+/// The stack's high-water mark, for the RAM budget: the free RAM between the statics' end
+/// (`__sheap` in cortex-m-rt's linker script) and the stack pointer is painted before the frame
+/// (its band buffers are stack locals); afterwards the lowest overwritten word shows how deep
+/// the stack went. Raw memory access, so `unsafe`; the core itself forbids it.
+mod stack {
+    use core::ptr::addr_of;
+    const PAINT: u32 = 0x5afe_c0de;
+    extern "C" {
+        static __sheap: u32;
+        static _stack_start: u32;
+    }
+
+    fn bottom() -> usize {
+        addr_of!(__sheap) as usize
+    }
+
+    /// Paints from the statics' end to 256 bytes below the current stack pointer.
+    pub fn paint() {
+        let below = cortex_m::register::msp::read() as usize - 256;
+        let mut a = bottom();
+        while a < below {
+            // SAFETY: free RAM between the statics and the live stack, word aligned.
+            unsafe { (a as *mut u32).write_volatile(PAINT) };
+            a += 4;
+        }
+    }
+
+    /// Bytes of stack used since the reset, counted from the top of RAM.
+    pub fn used() -> usize {
+        let top = addr_of!(_stack_start) as usize;
+        let mut a = bottom();
+        // SAFETY: reads of RAM between the statics and the stack top, word aligned.
+        while a < top && unsafe { (a as *const u32).read_volatile() } == PAINT {
+            a += 4;
+        }
+        top - a
+    }
+}
+
 #[cfg(not(feature = "m0"))]
 mod store {
     // Full frames on the mps2 boards (4 MiB RAM): buffers as statics, no heap.
@@ -83,9 +122,12 @@ fn main() -> ! {
         Err(e) => {
             hprintln!("firmware error: {}", e);
             debug::exit(debug::EXIT_FAILURE);
-            loop {}
+            loop {
+                cortex_m::asm::wfi(); // not reached: semihosting exit ends QEMU
+            }
         }
     };
+    stack::paint();
     let hash = if let Some(k) = mode.strip_prefix("band:") {
         let k: usize = k.parse().unwrap_or(4);
         band_frame(&scene, options, k)
@@ -104,11 +146,16 @@ fn main() -> ! {
         ),
         Err(e) => hprintln!("firmware error: {}", e),
     }
+    hprintln!("stack {}", stack::used());
     debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    loop {
+        cortex_m::asm::wfi(); // not reached: semihosting exit ends QEMU
+    }
 }
 
 /// Band rendering with one byte per vertex of scratch (streaming frame): for small RAM.
+/// Never inlined, so that its buffers stay off `main`'s stack frame in full-frame builds.
+#[inline(never)]
 fn band_frame(
     scene: &fixshade_core::Scene<'static, scene::Index>,
     options: Options,
