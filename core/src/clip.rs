@@ -27,12 +27,12 @@ pub(crate) type Polygon<const K: usize> = Vec<ClipVertex<K>, MAX_POLYGON>;
 
 /// Clips `poly` against every plane named in `planes` (outcode bits). The result may be empty.
 pub(crate) fn clip_polygon<const K: usize>(
-    poly: &Polygon<K>,
+    poly: Polygon<K>,
     planes: u8,
     projection: &Projection,
     near: i32,
 ) -> Polygon<K> {
-    let mut current = poly.clone();
+    let mut current = poly;
     for plane in 0..5 {
         if planes & (1 << plane) == 0 || current.is_empty() {
             continue;

@@ -487,7 +487,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     attrs: corner[k],
                 });
             }
-            let poly = clip_polygon(&poly, clipped, &self.projection, near);
+            let poly = clip_polygon(poly, clipped, &self.projection, near);
             if poly.len() < 3 {
                 continue;
             }
