@@ -465,7 +465,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     continue;
                 }
                 let depth = corner_depths(&mut rv, &pv);
-                if area.is_small() && det.unsigned_abs() >= 1 << 24 {
+                if area.is_small() {
                     // Hidden already (a back face behind the front drawn first, say): see
                     // `Sink::hidden` for why the bound holds every fragment's key.
                     // depth.max <= 2^30, so the bound is below 2^31 and the accumulator below
@@ -652,8 +652,7 @@ struct PixelBox {
 }
 
 impl PixelBox {
-    /// At most 32 pixels on a side: small enough to scan, and (with a doubled area of at least
-    /// one pixel) to bound how far the planes can stray from their corners' range.
+    /// At most 32 pixels on a side: small enough to scan cheaply before any setup.
     #[inline]
     fn is_small(&self) -> bool {
         self.cols.end - self.cols.start <= 32 && self.rows.end - self.rows.start <= 32
@@ -694,8 +693,9 @@ trait Sink<const N: usize> {
     /// `draw` asks this for small unclipped triangles (see [`PixelBox::is_small`]) with `key`
     /// the key of `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its corners'
     /// convex combination (at most `d_max`) up to the planes' error (see `raster::planes`):
-    /// below `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per pixel from the origin (at most
-    /// 33 here) plus 2^-12, far inside the margin. The key is monotonic in the value, so the
+    /// below `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per step from the origin (at most 66
+    /// steps here) plus 2^-12, for any shape (slivers take the exact path), far inside the
+    /// margin. The key is monotonic in the value, so the
     /// skip changes no pixel.
     fn hidden(&self, _area: &PixelBox, _key: u32) -> bool {
         false
