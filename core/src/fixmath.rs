@@ -229,6 +229,34 @@ pub fn mul_wide(a: i32, b: i32) -> i64 {
     }
 }
 
+/// `a b` modulo 2^64 for a 64-bit and a 32-bit factor: the plain wrapping product, or on ARMv6-M
+/// one widening 32 x 32-bit product ([`mul_u32_wide_narrow`]) and one 32-bit multiply instead of
+/// the library's 64 x 64-bit call. The same value on every target.
+#[inline]
+pub fn mul_i64_i32(a: i64, b: i32) -> i64 {
+    #[cfg(not(armv6m))]
+    {
+        a.wrapping_mul(b as i64)
+    }
+    #[cfg(armv6m)]
+    {
+        mul_i64_i32_narrow(a, b)
+    }
+}
+
+/// [`mul_i64_i32`] from 32-bit pieces: with `a = ah 2^32 + al` and `b` sign-extended
+/// (`bh` all ones when negative), `a b = al b_lo + 2^32 (ah b_lo + al bh)` modulo 2^64, where
+/// `al bh` is `-al` or 0 in the high word.
+#[inline]
+pub fn mul_i64_i32_narrow(a: i64, b: i32) -> i64 {
+    let (al, ah) = (a as u32, (a as u64 >> 32) as u32);
+    let low = mul_u32_wide_narrow(al, b as u32);
+    let cross = ah
+        .wrapping_mul(b as u32)
+        .wrapping_sub(if b < 0 { al } else { 0 });
+    low.wrapping_add((cross as u64) << 32) as i64
+}
+
 /// `a b` for `u32` factors from four 16 x 16-bit products (each exact in 32 bits).
 #[inline]
 pub fn mul_u32_wide_narrow(a: u32, b: u32) -> u64 {
@@ -390,8 +418,16 @@ mod tests {
                 );
             }
         }
+        for &a in &[0i64, 1, -1, i64::MAX, i64::MIN, 1 << 32, -(1 << 32), 0xffff_ffff] {
+            for &b in &edges {
+                assert_eq!(mul_i64_i32_narrow(a, b), a.wrapping_mul(b as i64), "{a} {b}");
+            }
+        }
         let mut next = xorshift(0x0123_4567_89ab_cdefu64);
         for _ in 0..1_000_000 {
+            let (x, y) = (next() as i64 >> (next() % 64), next() as i32 >> (next() % 32));
+            assert_eq!(mul_i64_i32_narrow(x, y), x.wrapping_mul(y as i64), "{x} {y}");
+            assert_eq!(mul_i64_i32(x, y), x.wrapping_mul(y as i64));
             let (x, y) = (next(), next());
             let (a, b) = ((x as i32) >> (x >> 59), (y as i32) >> (y >> 59));
             assert_eq!(mul_i32_wide_narrow(a, b), a as i64 * b as i64, "{a} {b}");

@@ -14,7 +14,7 @@
 //! arithmetic gives the value wherever a pixel is drawn, even when a sliver's gradient is huge.
 
 use crate::camera::SUBPIXEL_BITS;
-use crate::fixmath::{bit_length, ceil_div, div_u64_u32};
+use crate::fixmath::{bit_length, ceil_div, div_u64_u32, mul_i64_i32};
 
 /// Fraction bits of the plane accumulators.
 pub(crate) const PLANE_FRACTION: u32 = 24;
@@ -49,9 +49,10 @@ impl<const N: usize> Planes<N> {
         let (di, dj) = (i - self.origin.0, j - self.origin.1);
         let mut acc = [0; N];
         for k in 0..N {
+            // |di|, |dj| below 2^16 (the guard band), so they fit i32.
             acc[k] = self.base[k]
-                .wrapping_add(self.step_x[k].wrapping_mul(di))
-                .wrapping_add(self.step_y[k].wrapping_mul(dj));
+                .wrapping_add(mul_i64_i32(self.step_x[k], di as i32))
+                .wrapping_add(mul_i64_i32(self.step_y[k], dj as i32));
         }
         acc
     }
@@ -162,9 +163,12 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
             // 2 max|dv| E / |det| < 2^39 / (E + 1 px) per Q.12 unit), so no step wraps and the
             // offset, from the steps shifted first, is within 2^12 of the accumulator's 2^-12 of
             // a unit: |sx / 2^12| ox < 2^62.
-            let sx = scale(dv1 * w[0] + dv2 * w[1], t);
-            let sy = scale(dv1 * w[2] + dv2 * w[3], t);
-            let offset = (sx >> SUBPIXEL_BITS) * ox + (sy >> SUBPIXEL_BITS) * oy;
+            // The weights are below 2^30 and ox, oy below 2^11: 64 x 32-bit products.
+            let w = w.map(|c| c as i32);
+            let sx = scale(mul_i64_i32(dv1, w[0]) + mul_i64_i32(dv2, w[1]), t);
+            let sy = scale(mul_i64_i32(dv1, w[2]) + mul_i64_i32(dv2, w[3]), t);
+            let offset = mul_i64_i32(sx >> SUBPIXEL_BITS, ox as i32)
+                + mul_i64_i32(sy >> SUBPIXEL_BITS, oy as i32);
             (sx, sy, offset)
         };
         p.step_x[k] = sx;
