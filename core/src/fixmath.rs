@@ -418,15 +418,35 @@ mod tests {
                 );
             }
         }
-        for &a in &[0i64, 1, -1, i64::MAX, i64::MIN, 1 << 32, -(1 << 32), 0xffff_ffff] {
+        for &a in &[
+            0i64,
+            1,
+            -1,
+            i64::MAX,
+            i64::MIN,
+            1 << 32,
+            -(1 << 32),
+            0xffff_ffff,
+        ] {
             for &b in &edges {
-                assert_eq!(mul_i64_i32_narrow(a, b), a.wrapping_mul(b as i64), "{a} {b}");
+                assert_eq!(
+                    mul_i64_i32_narrow(a, b),
+                    a.wrapping_mul(b as i64),
+                    "{a} {b}"
+                );
             }
         }
         let mut next = xorshift(0x0123_4567_89ab_cdefu64);
         for _ in 0..1_000_000 {
-            let (x, y) = (next() as i64 >> (next() % 64), next() as i32 >> (next() % 32));
-            assert_eq!(mul_i64_i32_narrow(x, y), x.wrapping_mul(y as i64), "{x} {y}");
+            let (x, y) = (
+                next() as i64 >> (next() % 64),
+                next() as i32 >> (next() % 32),
+            );
+            assert_eq!(
+                mul_i64_i32_narrow(x, y),
+                x.wrapping_mul(y as i64),
+                "{x} {y}"
+            );
             assert_eq!(mul_i64_i32(x, y), x.wrapping_mul(y as i64));
             let (x, y) = (next(), next());
             let (a, b) = ((x as i32) >> (x >> 59), (y as i32) >> (y >> 59));
