@@ -47,3 +47,17 @@ pub fn reference_image(desc: &SceneDesc, options: Options) -> Result<RefImage, S
     let scene = CoreScene::from_desc(desc)?;
     Ok(render_reference(desc, options, scene.near_in_scene_units()))
 }
+
+/// [`reference_image`] with each pixel's relative depth gap to the next surface (see
+/// [`reference::render_reference_gaps`]).
+pub fn reference_image_gaps(
+    desc: &SceneDesc,
+    options: Options,
+) -> Result<(RefImage, Vec<f32>), SceneError> {
+    let scene = CoreScene::from_desc(desc)?;
+    Ok(reference::render_reference_gaps(
+        desc,
+        options,
+        scene.near_in_scene_units(),
+    ))
+}

@@ -136,6 +136,42 @@ fn lerp_corner(a: &Corner, b: &Corner, t: f32) -> Corner {
 
 /// Renders `scene` by the contract; `near` is the near-plane distance in scene units.
 pub fn render_reference(scene: &SceneDesc, options: Options, near: f64) -> RefImage {
+    render(scene, options, near, None)
+}
+
+/// [`render_reference`], and per pixel the depth gap between the nearest fragment and the next
+/// one, relative to the nearest (infinite where fewer than two fragments fall): where it is
+/// tiny, two surfaces tie and which one a renderer shows is rounding.
+pub fn render_reference_gaps(
+    scene: &SceneDesc,
+    options: Options,
+    near: f64,
+) -> (RefImage, Vec<f32>) {
+    let [w, h] = scene.image;
+    let mut depths = (vec![f32::INFINITY; w * h], vec![f32::INFINITY; w * h]);
+    let img = render(scene, options, near, Some(&mut depths));
+    let gaps = depths
+        .0
+        .iter()
+        .zip(&depths.1)
+        .map(|(&z1, &z2)| {
+            if z2.is_finite() {
+                (z2 - z1) / z1
+            } else {
+                f32::INFINITY
+            }
+        })
+        .collect();
+    (img, gaps)
+}
+
+/// The renderer; `depths`, when given, receives each pixel's nearest and second-nearest depth.
+fn render(
+    scene: &SceneDesc,
+    options: Options,
+    near: f64,
+    mut depths: Option<&mut (Vec<f32>, Vec<f32>)>,
+) -> RefImage {
     let [w, h] = scene.image;
     let (wf, hf) = (w as f32, h as f32);
     let positions: Vec<V3> = scene.positions.iter().map(|&p| f32s(p)).collect();
@@ -204,7 +240,14 @@ pub fn render_reference(scene: &SceneDesc, options: Options, near: f64) -> RefIm
         rgb: vec![bg; w * h],
         covered: vec![false; w * h],
     };
-    let mut zbuf = vec![f32::INFINITY; w * h];
+    let mut own_zbuf;
+    let (zbuf, mut second) = match depths.as_deref_mut() {
+        Some((z1, z2)) => (z1, Some(z2.as_mut_slice())),
+        None => {
+            own_zbuf = vec![f32::INFINITY; w * h];
+            (&mut own_zbuf, None)
+        }
+    };
     for t in &scene.triangles {
         let idx = t.map(|i| i as usize);
         if options.culling == Culling::BackFaces {
@@ -256,7 +299,8 @@ pub fn render_reference(scene: &SceneDesc, options: Options, near: f64) -> RefIm
             let tri = [0, k, k + 1];
             fill(
                 &mut img,
-                &mut zbuf,
+                zbuf,
+                second.as_deref_mut(),
                 &tri.map(|i| screen[i]),
                 &tri.map(|i| poly[i]),
                 gouraud,
@@ -271,6 +315,7 @@ pub fn render_reference(scene: &SceneDesc, options: Options, near: f64) -> RefIm
 fn fill(
     img: &mut RefImage,
     zbuf: &mut [f32],
+    mut second: Option<&mut [f32]>,
     s: &[[f32; 2]; 3],
     c: &[Corner; 3],
     gouraud: bool,
@@ -339,7 +384,13 @@ fn fill(
             let z = 1.0 / wsum;
             let slot = y * img.width + x;
             if z >= zbuf[slot] {
+                if let Some(z2) = second.as_deref_mut() {
+                    z2[slot] = z2[slot].min(z);
+                }
                 continue;
+            }
+            if let Some(z2) = second.as_deref_mut() {
+                z2[slot] = zbuf[slot];
             }
             zbuf[slot] = z;
             let wk = [0, 1, 2].map(|k| b[k] * inv_z[k] * z);

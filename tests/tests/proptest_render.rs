@@ -7,6 +7,12 @@
 //! and the others are within a mean error of 1 level; pixels only one image draws (a centre
 //! within rounding of an edge) at most 2% of the object pixels + 4.
 //!
+//! Pixels where the reference's two nearest surfaces lie within 2^-10 of each other's depth are
+//! ties and are not compared: which surface wins there is rounding (snapped corners move a
+//! surface by up to 2^-12 pixel), and two folded triangles sharing an edge at 1e-4 rad tie over
+//! their whole overlap (a seen case: 9 of 18 pixels, Gouraud, differing by the other
+//! triangle's colour).
+//!
 //! Scenes where a vertex sees a light within 2^-10 of grazing (`N.L` near 0, where the light
 //! model steps: the specular gate `[N.L > 0]`, the whole specular light when `n = 0`) are
 //! checked for coverage and background only: the core's normals are good to about 1e-4
@@ -92,12 +98,15 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     };
     let _ = core_scene;
     let a = fixshade::core_image(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
-    let b = fixshade::reference_image(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
+    let (b, gaps) =
+        fixshade::reference_image_gaps(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
     let (mut both, mut one) = (0usize, 0usize);
     // Per pixel drawn by both: the largest channel difference and the sum over channels.
     let mut errors: Vec<(u32, u32)> = Vec::new();
     for i in 0..a.rgb.len() {
         match (a.covered[i], b.covered[i]) {
+            // Two surfaces within 2^-10 of each other's depth: a tie (see the module).
+            (true, true) if gaps[i] < 2f32.powi(-10) => both += 1,
             (true, true) => {
                 both += 1;
                 let d = (0..3).map(|k| (a.rgb[i][k] as i32 - b.rgb[i][k] as i32).unsigned_abs());
