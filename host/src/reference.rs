@@ -170,7 +170,7 @@ fn render(
     scene: &SceneDesc,
     options: Options,
     near: f64,
-    mut depths: Option<&mut (Vec<f32>, Vec<f32>)>,
+    depths: Option<&mut (Vec<f32>, Vec<f32>)>,
 ) -> RefImage {
     let [w, h] = scene.image;
     let (wf, hf) = (w as f32, h as f32);
@@ -241,7 +241,7 @@ fn render(
         covered: vec![false; w * h],
     };
     let mut own_zbuf;
-    let (zbuf, mut second) = match depths.as_deref_mut() {
+    let (zbuf, mut second) = match depths {
         Some((z1, z2)) => (z1, Some(z2.as_mut_slice())),
         None => {
             own_zbuf = vec![f32::INFINITY; w * h];

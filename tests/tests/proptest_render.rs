@@ -103,10 +103,10 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     let (mut both, mut one) = (0usize, 0usize);
     // Per pixel drawn by both: the largest channel difference and the sum over channels.
     let mut errors: Vec<(u32, u32)> = Vec::new();
-    for i in 0..a.rgb.len() {
+    for (i, &gap) in gaps.iter().enumerate() {
         match (a.covered[i], b.covered[i]) {
             // Two surfaces within 2^-10 of each other's depth: a tie (see the module).
-            (true, true) if gaps[i] < 2f32.powi(-10) => both += 1,
+            (true, true) if gap < 2f32.powi(-10) => both += 1,
             (true, true) => {
                 both += 1;
                 let d = (0..3).map(|k| (a.rgb[i][k] as i32 - b.rgb[i][k] as i32).unsigned_abs());
