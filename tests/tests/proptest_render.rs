@@ -164,3 +164,42 @@ proptest! {
         check(&s, options)?;
     }
 }
+
+/// The reference's depth gaps, which the tie rule above reads: infinite where one surface or
+/// none falls, the relative gap where two overlap.
+#[test]
+fn reference_reports_depth_gaps() {
+    let mut s = empty_scene([8, 8]);
+    // Eye at z = 10 looking down -z: camera depths 10 - z. A near square half at depth 8 and
+    // a far triangle at depth 12 behind its left part.
+    add_triangle(
+        &mut s,
+        [[-3.0, -3.0, 2.0], [3.0, -3.0, 2.0], [-3.0, 3.0, 2.0]],
+        [1.0; 3],
+    );
+    add_triangle(
+        &mut s,
+        [[-6.0, -6.0, -2.0], [0.0, -6.0, -2.0], [-6.0, 6.0, -2.0]],
+        [1.0; 3],
+    );
+    let o = Options {
+        shading: Shading::Gouraud,
+        components: Components::ALL,
+        culling: Culling::None,
+        precision: fixshade_core::Precision::Default,
+    };
+    let (img, gaps) = fixshade::reference_image_gaps(&s, o).unwrap();
+    let (mut two, mut one) = (0, 0);
+    for (i, &g) in gaps.iter().enumerate() {
+        if g.is_finite() {
+            two += 1;
+            assert!((g - 0.5).abs() < 1e-5, "pixel {i}: gap {g}");
+        } else if img.covered[i] {
+            one += 1;
+        }
+    }
+    assert!(
+        two > 0 && one > 0,
+        "{two} pixels with two surfaces, {one} with one"
+    );
+}
