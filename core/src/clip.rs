@@ -86,7 +86,8 @@ fn intersect<const K: usize>(
     let sh = (128 - den.leading_zeros()).saturating_sub(66);
     let (fi, den) = (fi >> sh, (den >> sh).max(1));
     let t = ((fi << T_FRACTION) / den).clamp(0, 1 << T_FRACTION); // [0, 2^60]
-                                                                  // |b - a| < 2^48, t <= 2^60: products below 2^108.
+
+    // |b - a| < 2^48, t <= 2^60: products below 2^108.
     let lerp = |a: i64, b: i64| -> i64 {
         let d = b as i128 - a as i128;
         (a as i128 + ((d * t + (1 << (T_FRACTION - 1))) >> T_FRACTION)) as i64

@@ -59,14 +59,13 @@ fn rsqrt_steps<const STEPS: u32>(s: u64) -> Option<(u32, u32)> {
     }
     let sh = s.leading_zeros() & !1; // even, 0..=62
     let m = s << sh; // m in [2^62, 2^64)
-                     // x in Q0.30: [2^28, 2^30).
-    let x = m >> 34;
+    let x = m >> 34; // Q0.30, in [2^28, 2^30)
     let k = ((m >> 56) - 64) as usize; // top 8 bits in [64, 256)
     let mut y = RSQRT_SEED[k] as u64; // Q1.30, in (2^30, 2^31)
     let mut step = 0;
     // Every factor below is below 2^32 (y stays within a few units of the true value, at most
     // 2^31), so each product is one 32 x 32-bit multiply on a Cortex-M3.
-    let mul = mul_32x32;
+    let mul = |a: u64, b: u64| mul_u32_wide(a as u32, b as u32);
     while step < STEPS {
         // y2 = y^2 in Q2.30 (below 2^32 + small).
         let y2 = mul(y, y) >> 30;
@@ -187,46 +186,34 @@ pub fn mul_sat_u64(a: u64, b: u64) -> u64 {
     #[cfg(not(target_pointer_width = "64"))]
     {
         if (a | b) >> 32 == 0 {
-            mul_32x32(a, b)
+            mul_u32_wide(a as u32, b as u32)
         } else {
             a.saturating_mul(b)
         }
     }
 }
 
-/// `a b` for factors below 2^32 (the caller's bound): typed as a 32 x 32-bit product on
-/// 32-bit targets (one `umull` on a Cortex-M3 instead of a 64 x 64-bit sequence), the plain
-/// product on 64-bit ones.
+/// `a b` exactly for `u32` factors: the plain widening product (one `umull` on a Cortex-M3
+/// instead of a 64 x 64-bit sequence), or on ARMv6-M (Cortex-M0, whose only multiply keeps the
+/// low 32 bits) [`mul_u32_wide_narrow`] instead of the library's 64 x 64-bit call. The same
+/// value on every target.
 #[inline]
-fn mul_32x32(a: u64, b: u64) -> u64 {
-    #[cfg(target_pointer_width = "64")]
+pub fn mul_u32_wide(a: u32, b: u32) -> u64 {
+    #[cfg(not(armv6m))]
     {
-        a * b
-    }
-    #[cfg(all(not(target_pointer_width = "64"), not(armv6m)))]
-    {
-        (a as u32 as u64) * (b as u32 as u64)
+        a as u64 * b as u64
     }
     #[cfg(armv6m)]
     {
-        mul_u32_wide_narrow(a as u32, b as u32)
+        mul_u32_wide_narrow(a, b)
     }
 }
 
-/// `a b` exactly for 32-bit factors: the plain widening product (one `smull` on a Cortex-M3,
-/// one `imul` on x86-64), or on ARMv6-M (Cortex-M0, whose only multiply keeps the low 32
-/// bits) [`mul_i32_wide_narrow`] instead of the library's 64 x 64-bit call, at about a third
-/// of its instructions. The same value on every target.
+/// `a b` exactly for `i32` factors: one `smull` on a Cortex-M3, one `imul` on x86-64, and on
+/// ARMv6-M [`mul_i64_i32`]'s partial products (the product of two `i32` never wraps).
 #[inline]
 pub fn mul_wide(a: i32, b: i32) -> i64 {
-    #[cfg(not(armv6m))]
-    {
-        a as i64 * b as i64
-    }
-    #[cfg(armv6m)]
-    {
-        mul_i32_wide_narrow(a, b)
-    }
+    mul_i64_i32(a as i64, b)
 }
 
 /// `a b` modulo 2^64 for a 64-bit and a 32-bit factor: the plain wrapping product, or on ARMv6-M
@@ -268,15 +255,6 @@ pub fn mul_u32_wide_narrow(a: u32, b: u32) -> u64 {
     let (lo, c) = ll.overflowing_add(mid << 16);
     let hi = hh + (mid >> 16) + ((carry as u32) << 16) + c as u32; // the product is < 2^64
     ((hi as u64) << 32) | lo as u64
-}
-
-/// `a b` for `i32` factors from [`mul_u32_wide_narrow`]: as unsigned, a negative factor
-/// stands for itself plus 2^32, so the high word loses the other factor once for each.
-#[inline]
-pub fn mul_i32_wide_narrow(a: i32, b: i32) -> i64 {
-    let u = mul_u32_wide_narrow(a as u32, b as u32);
-    let fix = ((a >> 31) as u32 & b as u32).wrapping_add((b >> 31) as u32 & a as u32);
-    u.wrapping_sub((fix as u64) << 32) as i64
 }
 
 /// `floor(n / d)` for `d > 0`, exact. Every division of the render path is a 64-bit dividend
@@ -409,7 +387,11 @@ mod tests {
         ];
         for &a in &edges {
             for &b in &edges {
-                assert_eq!(mul_i32_wide_narrow(a, b), a as i64 * b as i64, "{a} {b}");
+                assert_eq!(
+                    mul_i64_i32_narrow(a as i64, b),
+                    a as i64 * b as i64,
+                    "{a} {b}"
+                );
                 let (ua, ub) = (a as u32, b as u32);
                 assert_eq!(
                     mul_u32_wide_narrow(ua, ub),
@@ -450,7 +432,11 @@ mod tests {
             assert_eq!(mul_i64_i32(x, y), x.wrapping_mul(y as i64));
             let (x, y) = (next(), next());
             let (a, b) = ((x as i32) >> (x >> 59), (y as i32) >> (y >> 59));
-            assert_eq!(mul_i32_wide_narrow(a, b), a as i64 * b as i64, "{a} {b}");
+            assert_eq!(
+                mul_i64_i32_narrow(a as i64, b),
+                a as i64 * b as i64,
+                "{a} {b}"
+            );
             assert_eq!(mul_wide(a, b), a as i64 * b as i64);
             let (ua, ub) = (x as u32, y as u32);
             assert_eq!(

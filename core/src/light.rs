@@ -98,8 +98,9 @@ impl LightModel {
     #[inline]
     pub fn intensity(&self, n: [i32; 3], v: [i32; 3], l: &[[i32; 3]], color: [u32; 3]) -> [u32; 3] {
         let mut sum = [0u64; 3]; // Q16 per channel
-                                 // Cosines clamp to [-1, 1] (Q2.30): a no-op for unit vectors, and it keeps a caller's
-                                 // non-unit normals (I2F14 allows up to 2 per component) from overflowing below.
+
+        // Cosines clamp to [-1, 1] (Q2.30): a no-op for unit vectors, and it keeps a caller's
+        // non-unit normals (I2F14 allows up to 2 per component) from overflowing below.
         let cos = |a: [i32; 3], b: [i32; 3]| dot(a, b).clamp(-(1 << 30), 1 << 30);
         let nv = cos(n, v);
         for (light, l) in self.lights.iter().zip(l) {

@@ -89,8 +89,8 @@ const ASPECT_BITS: u32 = 6;
 ///   alone.
 ///
 /// Either way each step is then truncated to 2^-24 of a unit per pixel (at most `D 2^-24` at
-/// a pixel `D = |di| + |dj|` steps from the origin) and the base is within 2^-12 of a unit. So at every drawn pixel
-/// centre the value is its corners' convex combination within
+/// a pixel `D = |di| + |dj|` steps from the origin) and the base is within 2^-12 of a unit. So
+/// at every drawn pixel centre the value is its corners' convex combination within
 /// `max|dv| (2^-21 + 2^-30) + (D + 1) 2^-24 + 2^-12` (tested by `planes_error_any_shape`).
 pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<N>> {
     let det = signed_area(v);
@@ -129,11 +129,11 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     // Both sides below 2^63: (2^28 + 2^12) 2^28 and 2^57 2^6.
     let thin = (extent + ONE as u32) as u64 * extent as u64 > d << ASPECT_BITS;
     // Weights times 2^(63 + e): coordinate differences (below 2^28) times r, below 2^60, with
-    // det's sign; then shifted alike by t so the largest is below 2^30.
+    // det's sign; then shifted alike by t so the largest is below 2^30 and each fits i32.
     let w = [dy2, -dy1, -dx2, dx1].map(|c| sign * c * r);
     let big = w.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
     let t = bit_length(big).saturating_sub(30);
-    let w = w.map(|c| c >> t);
+    let w = w.map(|c| (c >> t) as i32);
     // The origin: the pixel holding vertex 0; (ox, oy) is that vertex's offset from the pixel's
     // centre, in [-1/2, 1/2) pixel (Q.12).
     let origin = (x0 >> SUBPIXEL_BITS, y0 >> SUBPIXEL_BITS);
@@ -159,12 +159,10 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
                 (ox, oy),
             )
         } else {
-            // Two products below 2^62 each. A step here is below 2^63 (the gradient is at most
-            // 2 max|dv| E / |det| < 2^39 / (E + 1 px) per Q.12 unit), so no step wraps and the
-            // offset, from the steps shifted first, is within 2^12 of the accumulator's 2^-12 of
-            // a unit: |sx / 2^12| ox < 2^62.
-            // The weights are below 2^30 and ox, oy below 2^11: 64 x 32-bit products.
-            let w = w.map(|c| c as i32);
+            // 64 x 32-bit products, each below 2^62 (dv < 2^32, w < 2^30). A step here is below
+            // 2^63 (the gradient is at most 2 max|dv| E / |det| < 2^39 / (E + 1 px) per Q.12
+            // unit), so no step wraps and the offset, from the steps shifted first, is within
+            // 2^12 of the accumulator's 2^-12 of a unit: |sx / 2^12| ox < 2^62 (|ox| < 2^11).
             let sx = scale(mul_i64_i32(dv1, w[0]) + mul_i64_i32(dv2, w[1]), t);
             let sy = scale(mul_i64_i32(dv1, w[2]) + mul_i64_i32(dv2, w[3]), t);
             let offset = mul_i64_i32(sx >> SUBPIXEL_BITS, ox as i32)
@@ -217,10 +215,11 @@ impl Edge {
         let dy = yb - ya; // (0, 2^28)
         let dx = xb - xa; // |dx| < 2^28
         let den = ONE * dy; // < 2^40
-                            // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half a
-                            // pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below 2^56.
-                            // In pixels that is num / den, and ceil(num / (dy 2^12)) = ceil(ceil(num / dy) / 2^12):
-                            // one division with a divisor below 2^32, then a shift.
+
+        // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half a
+        // pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below
+        // 2^56. In pixels that is num / den, and ceil(num / (dy 2^12)) =
+        // ceil(ceil(num / dy) / 2^12): one division with a divisor below 2^32, then a shift.
         let num = (xa - HALF) * dy + (ONE * j + HALF - ya) * dx;
         let first = ceil_div_one(ceil_div(num, dy as u32));
         // The step ONE dx over den is dx over dy: quotient floor(dx / dy), remainder ONE times
@@ -423,8 +422,7 @@ mod tests {
     /// within the bound `planes` documents.
     #[test]
     fn planes_error_any_shape() {
-        let mut gen = crate::fixmath::xorshift(0x9e37_79b9_7f4a_7c15u64);
-        let mut next = || gen();
+        let mut next = crate::fixmath::xorshift(0x9e37_79b9_7f4a_7c15u64);
         // A signed number below 2^b in magnitude, b uniform in 0..=bits.
         fn rand(next: &mut impl FnMut() -> u64, bits: u64) -> i64 {
             let b = next() % (bits + 1);

@@ -136,7 +136,7 @@ fn lerp_corner(a: &Corner, b: &Corner, t: f32) -> Corner {
 
 /// Renders `scene` by the contract; `near` is the near-plane distance in scene units.
 pub fn render_reference(scene: &SceneDesc, options: Options, near: f64) -> RefImage {
-    render(scene, options, near, None)
+    render(scene, options, near, false).0
 }
 
 /// [`render_reference`], and per pixel the depth gap between the nearest fragment and the next
@@ -147,13 +147,12 @@ pub fn render_reference_gaps(
     options: Options,
     near: f64,
 ) -> (RefImage, Vec<f32>) {
-    let [w, h] = scene.image;
-    let mut depths = (vec![f32::INFINITY; w * h], vec![f32::INFINITY; w * h]);
-    let img = render(scene, options, near, Some(&mut depths));
-    let gaps = depths
-        .0
+    let (img, nearest, second) = render(scene, options, near, true);
+    // Always tracked here; untracked would mean no second surface anywhere.
+    let second = second.unwrap_or_else(|| vec![f32::INFINITY; nearest.len()]);
+    let gaps = nearest
         .iter()
-        .zip(&depths.1)
+        .zip(&second)
         .map(|(&z1, &z2)| {
             if z2.is_finite() {
                 (z2 - z1) / z1
@@ -165,13 +164,14 @@ pub fn render_reference_gaps(
     (img, gaps)
 }
 
-/// The renderer; `depths`, when given, receives each pixel's nearest and second-nearest depth.
+/// The renderer: the image, each pixel's nearest depth and, with `track_second`, its
+/// second-nearest.
 fn render(
     scene: &SceneDesc,
     options: Options,
     near: f64,
-    depths: Option<&mut (Vec<f32>, Vec<f32>)>,
-) -> RefImage {
+    track_second: bool,
+) -> (RefImage, Vec<f32>, Option<Vec<f32>>) {
     let [w, h] = scene.image;
     let (wf, hf) = (w as f32, h as f32);
     let positions: Vec<V3> = scene.positions.iter().map(|&p| f32s(p)).collect();
@@ -240,14 +240,8 @@ fn render(
         rgb: vec![bg; w * h],
         covered: vec![false; w * h],
     };
-    let mut own_zbuf;
-    let (zbuf, mut second) = match depths {
-        Some((z1, z2)) => (z1, Some(z2.as_mut_slice())),
-        None => {
-            own_zbuf = vec![f32::INFINITY; w * h];
-            (&mut own_zbuf, None)
-        }
-    };
+    let mut zbuf = vec![f32::INFINITY; w * h];
+    let mut second = track_second.then(|| vec![f32::INFINITY; w * h]);
     for t in &scene.triangles {
         let idx = t.map(|i| i as usize);
         if options.culling == Culling::BackFaces {
@@ -299,7 +293,7 @@ fn render(
             let tri = [0, k, k + 1];
             fill(
                 &mut img,
-                zbuf,
+                &mut zbuf,
                 second.as_deref_mut(),
                 &tri.map(|i| screen[i]),
                 &tri.map(|i| poly[i]),
@@ -308,7 +302,7 @@ fn render(
             );
         }
     }
-    img
+    (img, zbuf, second)
 }
 
 /// Fills one triangle with the half-space test.
