@@ -316,6 +316,8 @@ impl Projection {
 
 impl Projection {
     /// [`Projection::project`] of a Q.16 point inside every clip plane (`z >= near`), in `i128`.
+    /// For clipped polygons only: out of line.
+    #[inline(never)]
     pub(crate) fn project_q16(&self, c: [i64; 3]) -> [i32; 2] {
         // Q16 position times Q16.16 k over (Q16 z << 4): Q.12 pixels.
         let den = (c[2] as i128) << (16 - SUBPIXEL_BITS); // < 2^50

@@ -13,31 +13,36 @@ use heapless::Vec;
 /// Fraction bits of polygon positions.
 pub(crate) const CAM_FRACTION: u32 = 16;
 
-/// A polygon vertex: camera coordinates in Q.16 grid units (below 2^46) and `K` attributes
-/// (below 2^16 in magnitude), both interpolated linearly in camera space.
+/// Attributes a polygon vertex carries: the most any shading has (Phong's six). Shadings with
+/// fewer leave the rest zero, so that one copy of the clipper serves them all.
+pub(crate) const CLIP_ATTRS: usize = 6;
+
+/// A polygon vertex: camera coordinates in Q.16 grid units (below 2^46) and attributes (below
+/// 2^16 in magnitude), both interpolated linearly in camera space.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct ClipVertex<const K: usize> {
+pub(crate) struct ClipVertex {
     pub cam: [i64; 3],
-    pub attrs: [i32; K],
+    pub attrs: [i32; CLIP_ATTRS],
 }
 
 /// 3 vertices plus at most one per clip plane (5 planes).
 pub(crate) const MAX_POLYGON: usize = 8;
-pub(crate) type Polygon<const K: usize> = Vec<ClipVertex<K>, MAX_POLYGON>;
+pub(crate) type Polygon = Vec<ClipVertex, MAX_POLYGON>;
 
 /// Clips `poly` against every plane named in `planes` (outcode bits). The result may be empty.
-pub(crate) fn clip_polygon<const K: usize>(
-    poly: Polygon<K>,
+#[inline(never)]
+pub(crate) fn clip_polygon(
+    poly: Polygon,
     planes: u8,
     projection: &Projection,
     near: i32,
-) -> Polygon<K> {
+) -> Polygon {
     let mut current = poly;
     for plane in 0..5 {
         if planes & (1 << plane) == 0 || current.is_empty() {
             continue;
         }
-        let mut next: Polygon<K> = Vec::new();
+        let mut next: Polygon = Vec::new();
         let n = current.len();
         for i in 0..n {
             let a = current[i];
@@ -74,12 +79,7 @@ const T_FRACTION: u32 = 60;
 /// crosses the plane: `inside + t (outside - inside)`, `t = fi / (fi - fo)` in Q0.60. The 60
 /// bits matter: an edge from a point at the near plane to one 2^24 times deeper crosses the
 /// guard band at a small depth, whose relative precision `t` must carry.
-fn intersect<const K: usize>(
-    inside: &ClipVertex<K>,
-    outside: &ClipVertex<K>,
-    fi: i128,
-    fo: i128,
-) -> ClipVertex<K> {
+fn intersect(inside: &ClipVertex, outside: &ClipVertex, fi: i128, fo: i128) -> ClipVertex {
     // fi - fo > 0 and below 2^79: scale both down until the difference is below 2^66, so that
     // fi << 60 < 2^126.
     let den = fi - fo;
@@ -92,8 +92,8 @@ fn intersect<const K: usize>(
         let d = b as i128 - a as i128;
         (a as i128 + ((d * t + (1 << (T_FRACTION - 1))) >> T_FRACTION)) as i64
     };
-    let mut attrs = [0; K];
-    for k in 0..K {
+    let mut attrs = [0; CLIP_ATTRS];
+    for k in 0..CLIP_ATTRS {
         attrs[k] = lerp(inside.attrs[k] as i64, outside.attrs[k] as i64) as i32;
     }
     ClipVertex {

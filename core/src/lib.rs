@@ -74,6 +74,7 @@ pub mod normals;
 pub mod raster;
 mod render;
 mod scene;
+mod sort;
 pub mod vertex;
 
 pub use camera::{Camera, Projection, DEFAULT_NEAR};

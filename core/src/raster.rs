@@ -265,8 +265,15 @@ pub(crate) fn fill_triangle<const N: usize>(
     width: i64,
     mut span: impl FnMut(i64, i64, i64),
 ) {
+    // The corners by y, ties in index order (a stable three-element insertion sort).
     let mut p = [0usize, 1, 2];
-    p.sort_unstable_by_key(|&k| v[k].y);
+    for i in 1..3 {
+        let mut j = i;
+        while j > 0 && v[p[j - 1]].y > v[p[j]].y {
+            p.swap(j - 1, j);
+            j -= 1;
+        }
+    }
     let xy = |k: usize| (v[p[k]].x as i64, v[p[k]].y as i64);
     let ((xt, yt), (xm, ym), (xb, yb)) = (xy(0), xy(1), xy(2));
     // Side of the middle vertex against the long edge; zero means a zero-area triangle.

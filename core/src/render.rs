@@ -2,7 +2,7 @@
 //! into a caller's colour and depth buffers, for a whole frame or a band of rows.
 
 use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
-use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION};
+use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
 use crate::fixmath::{bit_length, div_u64_u32, mul_wide};
 use crate::fragment;
 use crate::light::LightModel;
@@ -99,7 +99,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 .unwrap_or(0);
             *slot = ((z as i64 + (1 << 31)) as u64) << 32 | k as u64;
         }
-        order.sort_unstable();
+        crate::sort::sort_keys(order);
         frame.order = order;
         Ok(frame)
     }
@@ -422,7 +422,6 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         const { assert!(N == K + 1) };
         let width = self.width() as i64;
         let mesh = &self.scene.mesh;
-        let near = self.scene.camera.near();
         let triangles = mesh.triangles();
         let groups = self.band_groups(&band);
         for n in 0..triangles.len() {
@@ -480,46 +479,68 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 continue;
             }
             let corner = attrs.corners(self, idx, &pv);
-            let mut poly: Polygon<K> = Polygon::new();
-            for k in 0..3 {
-                let _ = poly.push(ClipVertex {
-                    cam: pv[k].cam.map(|c| (c as i64) << CAM_FRACTION),
-                    attrs: corner[k],
-                });
+            self.draw_clipped(&pv, corner, clipped, &band, sink);
+        }
+    }
+
+    /// Clips a triangle that crosses a frustum plane (`clipped`, its corners' outcodes or-ed)
+    /// and fills the fan of the clipped polygon. Rare, so kept out of line: the per-triangle
+    /// loop of [`Frame::draw`] stays small.
+    #[cold]
+    #[inline(never)]
+    fn draw_clipped<const K: usize, const N: usize>(
+        &self,
+        pv: &[&ProjectedVertex; 3],
+        corner: [[i32; K]; 3],
+        clipped: u8,
+        band: &Range<i64>,
+        sink: &mut impl Sink<N>,
+    ) {
+        let width = self.width() as i64;
+        const { assert!(K <= CLIP_ATTRS) };
+        let mut poly = Polygon::new();
+        for k in 0..3 {
+            let mut attrs = [0; CLIP_ATTRS];
+            attrs[..K].copy_from_slice(&corner[k]);
+            let _ = poly.push(ClipVertex {
+                cam: pv[k].cam.map(|c| (c as i64) << CAM_FRACTION),
+                attrs,
+            });
+        }
+        let poly = clip_polygon(poly, clipped, &self.projection, self.scene.camera.near());
+        if poly.len() < 3 {
+            return;
+        }
+        let mut rv: heapless::Vec<RasterVertex<N>, { crate::clip::MAX_POLYGON }> =
+            heapless::Vec::new();
+        let mut z: heapless::Vec<i64, { crate::clip::MAX_POLYGON }> = heapless::Vec::new();
+        let mut attrs_k: heapless::Vec<[i32; K], { crate::clip::MAX_POLYGON }> =
+            heapless::Vec::new();
+        for v in poly.iter() {
+            let s = self.projection.project_q16(v.cam);
+            // Capacities equal the polygon's: the pushes cannot fail.
+            let _ = rv.push(RasterVertex {
+                x: s[0],
+                y: s[1],
+                values: [0; N],
+            });
+            let _ = z.push(v.cam[2]);
+            let mut a = [0; K];
+            a.copy_from_slice(&v.attrs[..K]);
+            let _ = attrs_k.push(a);
+        }
+        let depth = depth_values(&mut rv, &z);
+        let scale = self.attribute_values(&mut rv, &attrs_k, depth);
+        // Culling by the polygon's orientation on screen (its area is the fan's sum).
+        let fan = |i: usize| [rv[0], rv[i], rv[i + 1]];
+        if self.options.culling == Culling::BackFaces {
+            let area: i64 = (1..rv.len() - 1).map(|i| signed_area(&fan(i))).sum();
+            if area >= 0 {
+                return;
             }
-            let poly = clip_polygon(poly, clipped, &self.projection, near);
-            if poly.len() < 3 {
-                continue;
-            }
-            let mut rv: heapless::Vec<RasterVertex<N>, { crate::clip::MAX_POLYGON }> =
-                heapless::Vec::new();
-            let mut z: heapless::Vec<i64, { crate::clip::MAX_POLYGON }> = heapless::Vec::new();
-            let mut attrs_k: heapless::Vec<[i32; K], { crate::clip::MAX_POLYGON }> =
-                heapless::Vec::new();
-            for v in poly.iter() {
-                let s = self.projection.project_q16(v.cam);
-                // Capacities equal the polygon's: the pushes cannot fail.
-                let _ = rv.push(RasterVertex {
-                    x: s[0],
-                    y: s[1],
-                    values: [0; N],
-                });
-                let _ = z.push(v.cam[2]);
-                let _ = attrs_k.push(v.attrs);
-            }
-            let depth = depth_values(&mut rv, &z);
-            let scale = self.attribute_values(&mut rv, &attrs_k, depth);
-            // Culling by the polygon's orientation on screen (its area is the fan's sum).
-            let fan = |i: usize| [rv[0], rv[i], rv[i + 1]];
-            if self.options.culling == Culling::BackFaces {
-                let area: i64 = (1..rv.len() - 1).map(|i| signed_area(&fan(i))).sum();
-                if area >= 0 {
-                    continue;
-                }
-            }
-            for i in 1..rv.len() - 1 {
-                self.fill(&fan(i), &band, width, scale, sink);
-            }
+        }
+        for i in 1..rv.len() - 1 {
+            self.fill(&fan(i), band, width, scale, sink);
         }
     }
 
@@ -555,8 +576,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
     }
 
-    /// Fills one triangle of the band through its planes.
-    #[inline]
+    /// Fills one triangle of the band through its planes (one copy per shading, shared by the
+    /// clipped and unclipped paths).
+    #[inline(never)]
     fn fill<const N: usize>(
         &self,
         t: &[RasterVertex<N>; 3],
@@ -576,8 +598,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
 /// The depth plane's value `floor(DEPTH_ONE 2^p / z)` at a corner of camera depth `z` (Q.16,
 /// at least 1) for the triangle's exponent `p <= 30`. A whole depth below 2^32 (every unclipped
 /// corner) takes a 64-by-32-bit division; a clipped corner keeps its fraction in `i128`
-/// (2^(30 + p + 16) < 2^77). Both give the same quotient for the same depth.
-#[inline]
+/// (2^(30 + p + 16) < 2^77). Both give the same quotient for the same depth. For clipped
+/// polygons only: out of line.
+#[inline(never)]
 fn depth_value(z: i64, p: u32) -> i64 {
     let whole = z >> CAM_FRACTION;
     if z & ((1 << CAM_FRACTION) - 1) == 0 && (1..1 << 32).contains(&whole) {
