@@ -120,8 +120,8 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         ("cortex-m3", "gouraud", 240, "full"),
         ("cortex-m3", "phong", 512, "full"),
         ("cortex-m3", "gouraud", 512, "full"),
-        ("cortex-m0", "phong", 240, "band:3"),
-        ("cortex-m0", "gouraud", 240, "band:3"),
+        ("cortex-m0", "phong", 240, "band:4"),
+        ("cortex-m0", "gouraud", 240, "band:4"),
     ];
     let mut failures = Vec::new();
     for (cpu, shader, size, mode) in configs {
