@@ -1,6 +1,6 @@
 //! Stage 2: the look-at camera and the pinhole projection.
 
-use crate::fixmath::{div_i64_u32, div_u64_u32, mul_wide, normalize_q30_i64};
+use crate::fixmath::{div_i64_u32, div_u64_u32, mul_i64_i32, mul_wide, normalize_q30_i64};
 use crate::scene::{Lens, Position, MAX_COORD, MAX_IMAGE_DIM};
 use crate::Error;
 
@@ -103,9 +103,7 @@ impl Camera {
     #[inline]
     pub(crate) fn rotate_q14(&self, n: [i32; 3]) -> [i32; 3] {
         self.basis.map(|row| {
-            let dot = row[0] as i64 * n[0] as i64
-                + row[1] as i64 * n[1] as i64
-                + row[2] as i64 * n[2] as i64;
+            let dot = mul_wide(row[0], n[0]) + mul_wide(row[1], n[1]) + mul_wide(row[2], n[2]);
             ((dot + (1 << 29)) >> 30) as i32 // |dot| <= 2^44 (1 + eps)
         })
     }
@@ -245,7 +243,7 @@ impl Projection {
     /// (`z >= near > 0` and within the guard band, so `|k x / z| <= 2^14` pixels).
     #[inline]
     pub(crate) fn project(&self, c: [i32; 3]) -> [i32; 2] {
-        let (x, y, z) = (c[0] as i64, c[1] as i64, c[2] as i64);
+        let z = c[2] as i64;
         // k x / z in Q.12 = (k x) / (z << 4) (k is Q16.16): k x < 2^61, z << 4 < 2^34.
         // Rounded to nearest, halves away from zero: (|k x| + 8 z) / (16 z), divided by 16 first
         // (floor(n / (16 z)) = floor(floor(n / 16) / z)) so the divisor z is below 2^32.
@@ -255,7 +253,11 @@ impl Projection {
             let m = a >> 63; // the sign without a branch: 0 or -1
             (q ^ m) - m
         };
-        let (sx, sy) = (r(self.kx * x), r(self.ky * y));
+        // k below 2^31 fits i32: 32 x 32-bit products.
+        let (sx, sy) = (
+            r(mul_wide(self.kx as i32, c[0])),
+            r(mul_wide(self.ky as i32, c[1])),
+        );
         let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
         let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
         // |s| <= 2^26 and the centre below 2^24: the sums fit i32.
@@ -283,8 +285,9 @@ impl Rays {
     #[inline]
     pub(crate) fn at(&self, i: i64, j: i64) -> [i64; 2] {
         [
-            self.origin[0] + i * self.step[0],
-            self.origin[1] - j * self.step[1],
+            // Pixels lie within the guard band: |i|, |j| < 2^16 fit i32.
+            self.origin[0] + mul_i64_i32(self.step[0], i as i32),
+            self.origin[1] - mul_i64_i32(self.step[1], j as i32),
         ]
     }
 

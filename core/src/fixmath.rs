@@ -108,7 +108,7 @@ fn normalize_q15_steps<const STEPS: u32>(v: [i32; 3]) -> Option<[i32; 3]> {
     // |v_i| <= 2^31 and y <= 2^31 + small, so the product is below 2^63. e - 15 is in 16..=47.
     let sh = e - 15;
     let round = 1i64 << (sh - 1);
-    let c = |a: i32| (((a as i64) * (y as i64) + round) >> sh) as i32;
+    let c = |a: i32| ((mul_i64_i32(y as i64, a) + round) >> sh) as i32;
     Some([c(v[0]), c(v[1]), c(v[2])])
 }
 
@@ -161,7 +161,7 @@ pub fn powi_q30(x: u32, mut n: u32) -> u32 {
     let mut base = x.min(ONE);
     let mut acc = ONE;
     // Both factors <= 2^30: a 32 x 32-bit product below 2^61 (one multiply on a Cortex-M3).
-    let mul = |a: u32, b: u32| ((a as u64 * b as u64) >> 30) as u32;
+    let mul = |a: u32, b: u32| (mul_u32_wide(a, b) >> 30) as u32;
     while n > 0 {
         if n & 1 == 1 {
             acc = mul(acc, base);

@@ -6,7 +6,7 @@
 //! cancels; colours and Gouraud intensities are divided by `d / 2^s`.
 
 use crate::camera::RAY_FRACTION;
-use crate::fixmath::{mul_wide, normalize_q15, normalize_q15_coarse};
+use crate::fixmath::{mul_i64_i32, mul_wide, normalize_q15, normalize_q15_coarse};
 use crate::light::{to_u8, LightModel};
 use crate::raster::PLANE_FRACTION;
 use crate::render::Scale;
@@ -42,7 +42,8 @@ fn divide<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M]
     ks.map(|k| {
         let a = (acc[k].max(0) as u64) >> e;
         // a d / 2^s divided by d: (a >> e) r / 2^(46 - s), s <= 16.
-        ((a * r) >> (46 - scale.weight_shift)) as u32
+        // r <= 2^17 fits i32 and a r < 2^63: an exact 64 x 32-bit product.
+        (mul_i64_i32(a as i64, r as i32) >> (46 - scale.weight_shift)) as u32
     })
 }
 

@@ -7,7 +7,7 @@
 //! the final clamp to 1 makes the saturated result exact.
 
 use crate::camera::Camera;
-use crate::fixmath::{mul_sat_u64, mul_wide, powi_q30};
+use crate::fixmath::{mul_sat_u64, mul_u32_wide, mul_wide, powi_q30};
 use crate::scene::{Components, Light, Material, MAX_LIGHTS};
 use heapless::Vec;
 
@@ -110,13 +110,13 @@ impl LightModel {
             }
             // Every factor below fits 32 bits and is typed so: one multiply each on a Cortex-M3.
             let nl = nl as u32; // Q2.30, <= 2^30
-            let mut t = self.kd as u32 as u64 * nl as u64; // kd < 2^32: below 2^62
+            let mut t = mul_u32_wide(self.kd as u32, nl); // kd < 2^32: below 2^62
             if self.ks > 0 {
                 // R.V = 2 (N.L)(N.V) - L.V, Q2.30: the product is at most 2^61.
-                let rv = ((nl as i64 * nv as i32 as i64) >> 29) - cos(*l, v);
+                let rv = (mul_wide(nl as i32, nv as i32) >> 29) - cos(*l, v);
                 let rv = rv.clamp(0, 1 << 30) as u32;
                 let spec = powi_q30(rv, self.n);
-                t += self.ks as u32 as u64 * spec as u64; // two terms below 2^62
+                t += mul_u32_wide(self.ks as u32, spec); // two terms below 2^62
             }
             let t = t >> 30; // Q16, below 2^33
             for (s, il) in sum.iter_mut().zip(light.intensity) {

@@ -14,7 +14,7 @@
 //! arithmetic gives the value wherever a pixel is drawn, even when a sliver's gradient is huge.
 
 use crate::camera::SUBPIXEL_BITS;
-use crate::fixmath::{bit_length, ceil_div, div_u64_u32, mul_i64_i32};
+use crate::fixmath::{bit_length, ceil_div, div_u64_u32, mul_i64_i32, mul_u32_wide, mul_wide};
 
 /// Fraction bits of the plane accumulators.
 pub(crate) const PLANE_FRACTION: u32 = 24;
@@ -63,7 +63,9 @@ impl<const N: usize> Planes<N> {
 #[inline]
 pub(crate) fn signed_area<const N: usize>(v: &[RasterVertex<N>; 3]) -> i64 {
     let (x0, y0) = (v[0].x as i64, v[0].y as i64);
-    (v[1].x as i64 - x0) * (v[2].y as i64 - y0) - (v[2].x as i64 - x0) * (v[1].y as i64 - y0)
+    // Coordinate differences below 2^28: 32 x 32-bit products.
+    let d = |a: i32, b: i64| (a as i64 - b) as i32;
+    mul_wide(d(v[1].x, x0), d(v[2].y, y0)) - mul_wide(d(v[2].x, x0), d(v[1].y, y0))
 }
 
 /// Triangles whose extent `E` (largest coordinate difference from vertex 0, Q.12) satisfies
@@ -127,10 +129,10 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         .max()
         .unwrap_or(0);
     // Both sides below 2^63: (2^28 + 2^12) 2^28 and 2^57 2^6.
-    let thin = (extent + ONE as u32) as u64 * extent as u64 > d << ASPECT_BITS;
+    let thin = mul_u32_wide(extent + ONE as u32, extent) > d << ASPECT_BITS;
     // Weights times 2^(63 + e): coordinate differences (below 2^28) times r, below 2^60, with
     // det's sign; then shifted alike by t so the largest is below 2^30 and each fits i32.
-    let w = [dy2, -dy1, -dx2, dx1].map(|c| sign * c * r);
+    let w = [dy2, -dy1, -dx2, dx1].map(|c| mul_i64_i32(r, (sign * c) as i32));
     let big = w.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
     let t = bit_length(big).saturating_sub(30);
     let w = w.map(|c| (c >> t) as i32);
@@ -220,17 +222,18 @@ impl Edge {
         // pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below
         // 2^56. In pixels that is num / den, and ceil(num / (dy 2^12)) =
         // ceil(ceil(num / dy) / 2^12): one division with a divisor below 2^32, then a shift.
-        let num = (xa - HALF) * dy + (ONE * j + HALF - ya) * dx;
+        let num = mul_wide((xa - HALF) as i32, dy as i32)
+            + mul_wide((ONE * j + HALF - ya) as i32, dx as i32);
         let first = ceil_div_one(ceil_div(num, dy as u32));
         // The step ONE dx over den is dx over dy: quotient floor(dx / dy), remainder ONE times
         // dx mod dy.
         let step_q = (dx as i32).div_euclid(dy as i32) as i64; // both below 2^28: 32-bit
         Edge {
             first,
-            rem: first * den - num,
+            rem: mul_i64_i32(den, first as i32) - num, // |first| < 2^16 (the guard band)
             den,
             step_q,
-            step_r: ONE * (dx - step_q * dy),
+            step_r: ONE * (dx as i32 - step_q as i32 * dy as i32) as i64, // below 2^28
         }
     }
 
@@ -277,7 +280,8 @@ pub(crate) fn fill_triangle<const N: usize>(
     let xy = |k: usize| (v[p[k]].x as i64, v[p[k]].y as i64);
     let ((xt, yt), (xm, ym), (xb, yb)) = (xy(0), xy(1), xy(2));
     // Side of the middle vertex against the long edge; zero means a zero-area triangle.
-    let side = (xb - xt) * (ym - yt) - (xm - xt) * (yb - yt);
+    let side =
+        mul_wide((xb - xt) as i32, (ym - yt) as i32) - mul_wide((xm - xt) as i32, (yb - yt) as i32);
     if side == 0 {
         return;
     }
