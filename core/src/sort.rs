@@ -1,21 +1,32 @@
 //! Sorting the front-to-back drawing order: `u64` keys (a triangle's nearest depth above its
 //! index) in ascending order, in place, with no allocation and little code.
 //!
-//! A bucket pass on the high 32 bits (the depth) spreads the keys over 256 buckets in place
+//! A bucket pass on the high 32 bits (the depth) spreads the keys over up to 256 buckets in place
 //! (an American flag sort: counts, then each key swapped straight into its bucket), and each
-//! bucket is then sorted alone: by insertion when it is small, by heapsort when it is not, so
-//! the worst case stays `O(n log n)` whatever the keys. The result is the sorted slice, as
+//! bucket is then sorted alone: by insertion when it is small, else by another pass over its
+//! own range, and by heapsort where depths are all equal or the passes nest three deep, so
+//! the worst case stays `O(n log n)` whatever the keys and the stack bounded (2 KB a pass). The result is the sorted slice, as
 //! `sort_unstable` gives it, from much less code (the standard sort was about 8 KB of Cortex-M3
 //! firmware).
 
-/// Buckets of the in-place pass.
+/// The most buckets of one in-place pass.
 const BUCKETS: usize = 256;
 
 /// Buckets up to this long are sorted by insertion (quadratic, but cheap on short runs).
 const INSERTION_MAX: usize = 48;
 
+/// Bucket passes nest at most this deep before a bucket falls back to heapsort.
+const MAX_DEPTH: u32 = 3;
+
 /// Sorts `keys` ascending.
 pub(crate) fn sort_keys(keys: &mut [u64]) {
+    sort_run(keys, 0);
+}
+
+/// Sorts `keys` by insertion when short, by heapsort when their depths are all equal or the
+/// passes nest too deep, else by one bucket pass and each bucket in turn (`depth` passes
+/// above; each pass narrows the depths' range by 2^8, so the nesting is shallow).
+fn sort_run(keys: &mut [u64], depth: u32) {
     if keys.len() <= INSERTION_MAX {
         return insertion_sort(keys);
     }
@@ -25,8 +36,14 @@ pub(crate) fn sort_keys(keys: &mut [u64]) {
         lo_key = lo_key.min(hi(k));
         hi_key = hi_key.max(hi(k));
     }
-    // Bucket of a key: its depth above the least, shifted so that the largest is below 256.
-    let shift = (32 - (hi_key - lo_key).leading_zeros()).saturating_sub(8);
+    if lo_key == hi_key || depth == MAX_DEPTH {
+        return heapsort(keys);
+    }
+    // About four keys a bucket, 16 to 256 buckets: 2^bits.
+    let bits = (usize::BITS - keys.len().leading_zeros()).clamp(6, 10) - 2;
+    let buckets = 1 << bits;
+    // Bucket of a key: its depth above the least, shifted so that the largest is below 2^bits.
+    let shift = (32 - (hi_key - lo_key).leading_zeros()).saturating_sub(bits);
     let bucket = |k: u64| ((hi(k) - lo_key) >> shift) as usize;
     let mut end = [0u32; BUCKETS];
     for &k in keys.iter() {
@@ -36,12 +53,12 @@ pub(crate) fn sort_keys(keys: &mut [u64]) {
     // checked). Every key is swapped straight into the first unplaced slot of its bucket.
     let mut next = [0u32; BUCKETS];
     let mut sum = 0;
-    for b in 0..BUCKETS {
+    for b in 0..buckets {
         next[b] = sum;
         sum += end[b];
         end[b] = sum;
     }
-    for b in 0..BUCKETS {
+    for b in 0..buckets {
         while next[b] < end[b] {
             let mut k = keys[next[b] as usize];
             loop {
@@ -58,13 +75,8 @@ pub(crate) fn sort_keys(keys: &mut [u64]) {
         }
     }
     let mut start = 0;
-    for &e in end.iter() {
-        let run = &mut keys[start..e as usize];
-        if run.len() <= INSERTION_MAX {
-            insertion_sort(run);
-        } else {
-            heapsort(run);
-        }
+    for &e in end[..buckets].iter() {
+        sort_run(&mut keys[start..e as usize], depth + 1);
         start = e as usize;
     }
 }
