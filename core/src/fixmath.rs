@@ -12,7 +12,71 @@ pub const fn isqrt_u64(x: u64) -> u32 {
 /// Number of significant bits of `x` (0 for 0).
 #[inline]
 pub const fn bit_length(x: u64) -> u32 {
-    64 - x.leading_zeros()
+    64 - leading_zeros_u64(x)
+}
+
+/// `x.leading_zeros()`: the instruction where there is one; on ARMv6-M (Cortex-M0, no `clz`)
+/// [`leading_zeros_u32_narrow`] instead of the library call (a dozen instructions, not 35).
+#[inline]
+pub const fn leading_zeros_u32(x: u32) -> u32 {
+    #[cfg(not(armv6m))]
+    {
+        x.leading_zeros()
+    }
+    #[cfg(armv6m)]
+    {
+        leading_zeros_u32_narrow(x)
+    }
+}
+
+/// `x.leading_zeros()` for a `u64` through [`leading_zeros_u32`].
+#[inline]
+pub const fn leading_zeros_u64(x: u64) -> u32 {
+    #[cfg(not(armv6m))]
+    {
+        x.leading_zeros()
+    }
+    #[cfg(armv6m)]
+    {
+        leading_zeros_u64_narrow(x)
+    }
+}
+
+/// [`u64::leading_zeros`] from [`leading_zeros_u32_narrow`] of one half.
+#[inline]
+pub const fn leading_zeros_u64_narrow(x: u64) -> u32 {
+    let hi = (x >> 32) as u32;
+    if hi != 0 {
+        leading_zeros_u32_narrow(hi)
+    } else {
+        32 + leading_zeros_u32_narrow(x as u32)
+    }
+}
+
+/// Bit lengths of the bytes.
+const BYTE_BITS: [u8; 256] = {
+    let mut table = [0u8; 256];
+    let mut k = 1;
+    while k < 256 {
+        table[k] = table[k / 2] + 1;
+        k += 1;
+    }
+    table
+};
+
+/// [`u32::leading_zeros`] by two halvings and a table of the top byte's bit length.
+#[inline]
+pub const fn leading_zeros_u32_narrow(x: u32) -> u32 {
+    let (mut x, mut n) = (x, 0);
+    if x >> 16 == 0 {
+        n += 16;
+        x <<= 16;
+    }
+    if x >> 24 == 0 {
+        n += 8;
+        x <<= 8;
+    }
+    n + 8 - BYTE_BITS[(x >> 24) as usize] as u32
 }
 
 /// Seeds for [`rsqrt`]: entry `k` is `2^30 / sqrt((64 + k + 0.5) / 256)` rounded, for the 192
@@ -57,7 +121,7 @@ fn rsqrt_steps<const STEPS: u32>(s: u64) -> Option<(u32, u32)> {
     if s == 0 {
         return None;
     }
-    let sh = s.leading_zeros() & !1; // even, 0..=62
+    let sh = leading_zeros_u64(s) & !1; // even, 0..=62
     let m = s << sh; // m in [2^62, 2^64)
     let x = m >> 34; // Q0.30, in [2^28, 2^30)
     let k = ((m >> 56) - 64) as usize; // top 8 bits in [64, 256)
@@ -291,7 +355,7 @@ fn div_u64_by_u32_below(u1: u32, u0: u32, v: u32) -> u32 {
     const B: u32 = 1 << 16;
     // Normalize: v's top bit set (s < 32 since v > u1 >= 1); u shifted alike (no overflow out of
     // the 64 bits, because u1 < v).
-    let s = v.leading_zeros();
+    let s = leading_zeros_u32(v);
     let v = v << s;
     let (vn1, vn0) = (v >> 16, v & 0xffff);
     let un32 = (u1 << s) | if s == 0 { 0 } else { u0 >> (32 - s) };
@@ -368,6 +432,23 @@ pub(crate) fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
 mod tests {
     extern crate std;
     use super::*;
+
+    /// The table-based leading-zero count (ARMv6-M) against the instruction: every single bit,
+    /// every bit with all lower ones set, and random values.
+    #[test]
+    fn narrow_leading_zeros_are_exact() {
+        let mut next = xorshift(0x243f_6a88_85a3_08d3);
+        let values = (0..32)
+            .flat_map(|b| [1u32 << b, (2u32 << b).wrapping_sub(1)])
+            .chain([0, u32::MAX])
+            .chain((0..100_000).map(|_| (next() >> (next() % 64)) as u32));
+        for x in values {
+            assert_eq!(leading_zeros_u32_narrow(x), x.leading_zeros(), "{x:#x}");
+            for y in [x as u64, (x as u64) << 32, ((x as u64) << 32) | 1] {
+                assert_eq!(leading_zeros_u64_narrow(y), y.leading_zeros(), "{y:#x}");
+            }
+        }
+    }
 
     /// The 16-bit-halves products (ARMv6-M) against the native widening ones, at the edges and
     /// over random factors.

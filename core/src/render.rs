@@ -631,7 +631,7 @@ fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthV
         .min()
         .unwrap_or(1)
         .max(1);
-    let p = 63 - (z_near as u64).leading_zeros(); // 2^p <= z_near < 2^(p+1), p <= 30
+    let p = bit_length(z_near as u64) - 1; // 2^p <= z_near < 2^(p+1), p <= 30
     store_depths(rv, p, |k| depth_value(z[k], p).min(DEPTH_ONE))
 }
 
@@ -869,7 +869,7 @@ impl Fragment<7> for Phong<'_> {
 pub(crate) fn depth_key(acc: i64, p: u32) -> u32 {
     // Positive at a drawn pixel; `| 1` keeps it nonzero for the bit count whatever the rounding.
     let x = acc as u64 | 1;
-    let lz = x.leading_zeros(); // >= 9
+    let lz = crate::fixmath::leading_zeros_u64(x); // >= 9
     let mantissa = ((x << lz) >> 38) as u32 & ((1 << 25) - 1);
     let exponent = (63 - lz) + 31 - p; // (0..=54) + 31 - (0..=30): 1..=85
     (exponent << 25) | mantissa

@@ -128,7 +128,7 @@ pub(crate) fn project_vertex(
     let (screen, z_exp, inv_z) = if outcode == 0 {
         // z in [near, 2^30): q <= 29, and 2^(30 + q) < 2^60.
         let z = cam[2] as u32;
-        let q = 31 - z.leading_zeros();
+        let q = 31 - crate::fixmath::leading_zeros_u32(z);
         let inv = crate::fixmath::div_u64_u32(1u64 << (30 + q), z) as u32;
         (projection.project(cam), q as u8, inv)
     } else {
