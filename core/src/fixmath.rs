@@ -238,25 +238,6 @@ pub fn powi_q30(x: u32, mut n: u32) -> u32 {
     acc
 }
 
-/// `min(a b, u64::MAX)`. On 32-bit targets, one 32 x 32-bit multiply when both are below 2^32
-/// (the common case, and one instruction on a Cortex-M3, where a 64-bit saturating multiply is
-/// a dozen).
-#[inline]
-pub fn mul_sat_u64(a: u64, b: u64) -> u64 {
-    #[cfg(target_pointer_width = "64")]
-    {
-        a.saturating_mul(b) // one multiply and a flag test on 64-bit targets
-    }
-    #[cfg(not(target_pointer_width = "64"))]
-    {
-        if (a | b) >> 32 == 0 {
-            mul_u32_wide(a as u32, b as u32)
-        } else {
-            a.saturating_mul(b)
-        }
-    }
-}
-
 /// `a b` exactly for `u32` factors: the plain widening product (one `umull` on a Cortex-M3
 /// instead of a 64 x 64-bit sequence), or on ARMv6-M (Cortex-M0, whose only multiply keeps the
 /// low 32 bits) [`mul_u32_wide_narrow`] instead of the library's 64 x 64-bit call. The same
@@ -732,19 +713,6 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn mul_sat_u64_matches_saturating_mul() {
-        let mut next = xorshift(0x5eed);
-        for _ in 0..100_000 {
-            let (a, b) = (next() >> (next() % 64), next() >> (next() % 64));
-            assert_eq!(mul_sat_u64(a, b), a.saturating_mul(b), "{a} {b}");
-        }
-        assert_eq!(
-            mul_sat_u64(u32::MAX as u64, u32::MAX as u64),
-            (u32::MAX as u64).pow(2)
-        );
     }
 
     /// The 32-bit-only division against the native one: edges of both operands, every

@@ -7,7 +7,7 @@
 //! the final clamp to 1 makes the saturated result exact.
 
 use crate::camera::Camera;
-use crate::fixmath::{mul_sat_u64, mul_u32_wide, mul_wide, powi_q30};
+use crate::fixmath::{mul_u32_wide, mul_wide, powi_q30};
 use crate::scene::{Components, Light, Material, MAX_LIGHTS};
 use heapless::Vec;
 
@@ -97,7 +97,11 @@ impl LightModel {
     /// specular light from that light; a zero `v` gives no specular light.
     #[inline]
     pub fn intensity(&self, n: [i32; 3], v: [i32; 3], l: &[[i32; 3]], color: [u32; 3]) -> [u32; 3] {
-        let mut sum = [0u64; 3]; // Q16 per channel
+        // Q16 per channel, clamped to SUM_MAX: with a colour of at least 2^-12 (one unit of
+        // U4F12), a sum of 2^28 already lights the pixel fully, and a zero colour lights
+        // nothing, so the clamp changes no result and every sum fits 32 bits.
+        const SUM_MAX: u32 = 1 << 28;
+        let mut sum = [0u32; 3];
 
         // Cosines clamp to [-1, 1] (Q2.30): a no-op for unit vectors, and it keeps a caller's
         // non-unit normals (I2F14 allows up to 2 per component) from overflowing below.
@@ -118,16 +122,22 @@ impl LightModel {
                 let spec = powi_q30(rv, self.n);
                 t += mul_u32_wide(self.ks as u32, spec); // two terms below 2^62
             }
-            let t = t >> 30; // Q16, below 2^33
+            let t = t >> 30; // Q16, below 2^33: t_hi 2^32 + t_lo
+            let (t_lo, t_hi) = (t as u32, t >> 32 != 0);
             for (s, il) in sum.iter_mut().zip(light.intensity) {
-                *s = s.saturating_add(mul_sat_u64(il, t) >> 16);
+                // Il t (Il < 2^32) as min(Il t, 2^64 - 1): the low product plus Il 2^32 for
+                // t's top bit.
+                let p =
+                    mul_u32_wide(il as u32, t_lo).saturating_add(if t_hi { il << 32 } else { 0 });
+                let term = (p >> 16).min(SUM_MAX as u64) as u32;
+                *s = (*s + term).min(SUM_MAX); // below 2^29 before the clamp
             }
         }
         let mut out = [0u32; 3];
         for k in 0..3 {
-            // C (Q12) x sum (Q16) >> 12 = Q16.
-            let lit = mul_sat_u64(color[k] as u64, sum[k]) >> 12;
-            out[k] = self.ambient[k].saturating_add(lit).min(ONE_Q16) as u32;
+            // C (Q12, below 2^16) x sum (Q16, at most 2^28) >> 12 = Q16, below 2^32.
+            let lit = (mul_u32_wide(color[k], sum[k]) >> 12) as u32;
+            out[k] = (self.ambient[k] as u32 + lit.min(ONE_Q16 as u32)).min(ONE_Q16 as u32);
         }
         out
     }
@@ -147,6 +157,7 @@ pub(crate) fn to_u8(i: u32) -> u8 {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
     use fixed::types::U16F16;
 
@@ -254,6 +265,77 @@ mod tests {
         let l = [S, 0, 1];
         let i = model.intensity(n, [S, 0, 0], &[l], [4096; 3]);
         assert_eq!(i, [1 << 16; 3]);
+    }
+
+    /// The 32-bit light sum (clamped at 2^28) against the plain 64-bit saturating one it
+    /// replaced, over random vectors, colours, materials and lights up to the formats' limits.
+    #[test]
+    fn clamped_sums_match_saturating_sums() {
+        let mut next = crate::fixmath::xorshift(0x1f83_d9ab_fb41_bd6b);
+        let mut unit = || {
+            let v = [0; 3].map(|_| (next() % (1 << 17)) as i32 - (1 << 16));
+            crate::fixmath::normalize_q15(v).unwrap_or([0, 0, S])
+        };
+        let vectors: std::vec::Vec<[i32; 3]> = (0..64).map(|_| unit()).collect();
+        let mut next = crate::fixmath::xorshift(0x2b99_2ddf_a232_49d6);
+        for case in 0..20_000 {
+            // Coefficients and intensities from tiny to the U16F16 maximum.
+            let mut q = || U16F16::from_bits((next() >> (32 + next() % 32)) as u32);
+            let m = Material {
+                ka: q(),
+                kd: q(),
+                ks: q(),
+                n: (case % 40) as u16,
+                ambient: [q(), q(), q()],
+            };
+            let lights: std::vec::Vec<Light> = (0..1 + case % MAX_LIGHTS)
+                .map(|_| Light {
+                    position: [0, 0, 0],
+                    intensity: [q(), q(), q()],
+                })
+                .collect();
+            let model = LightModel::new(&m, &lights, Components::ALL, &cam());
+            let pick = |k: usize| vectors[(case * 7 + k * 13) % vectors.len()];
+            let (n, v) = (pick(0), pick(1));
+            let l: std::vec::Vec<[i32; 3]> = (0..lights.len()).map(|k| pick(2 + k)).collect();
+            let color = [0; 3].map(|_| (next() >> (48 + next() % 16)) as u32);
+            assert_eq!(
+                model.intensity(n, v, &l, color),
+                saturating_intensity(&model, n, v, &l, color),
+                "case {case}"
+            );
+        }
+    }
+
+    /// The light sum in saturating 64-bit arithmetic throughout.
+    fn saturating_intensity(
+        model: &LightModel,
+        n: [i32; 3],
+        v: [i32; 3],
+        l: &[[i32; 3]],
+        color: [u32; 3],
+    ) -> [u32; 3] {
+        let cos = |a: [i32; 3], b: [i32; 3]| dot(a, b).clamp(-(1 << 30), 1 << 30);
+        let nv = cos(n, v);
+        let mut sum = [0u64; 3];
+        for (light, l) in model.lights.iter().zip(l) {
+            let nl = cos(n, *l);
+            if nl <= 0 {
+                continue;
+            }
+            let mut t = model.kd * nl as u64;
+            if model.ks > 0 {
+                let rv = ((nl * nv) >> 29) - cos(*l, v);
+                t += model.ks * powi_q30(rv.clamp(0, 1 << 30) as u32, model.n) as u64;
+            }
+            for (s, il) in sum.iter_mut().zip(light.intensity) {
+                *s = s.saturating_add(il.saturating_mul(t >> 30) >> 16);
+            }
+        }
+        [0, 1, 2].map(|k| {
+            let lit = (color[k] as u64).saturating_mul(sum[k]) >> 12;
+            model.ambient[k].saturating_add(lit).min(ONE_Q16) as u32
+        })
     }
 
     #[test]
