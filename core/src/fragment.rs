@@ -49,13 +49,8 @@ fn divide<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M]
 
 /// Attributes `ks` of a pixel: divided by the weight, or (affine) as interpolated.
 #[inline]
-fn attributes<const M: usize>(
-    acc: &[i64],
-    ks: [usize; M],
-    scale: Scale,
-    precision: Precision,
-) -> [u32; M] {
-    if precision == Precision::Affine {
+fn attributes<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M] {
+    if scale.affine {
         ks.map(|k| value(acc, k).max(0) as u32)
     } else {
         divide(acc, ks, scale)
@@ -64,8 +59,8 @@ fn attributes<const M: usize>(
 
 /// Gouraud: the interpolated intensity (Q16 per channel) to 8 bits.
 #[inline]
-pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale, precision: Precision) -> [u8; 3] {
-    attributes(acc, [1, 2, 3], scale, precision).map(|i| to_u8(i.min(1 << 16)))
+pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale) -> [u8; 3] {
+    attributes(acc, [1, 2, 3], scale).map(|i| to_u8(i.min(1 << 16)))
 }
 
 /// Phong: the light formula at the pixel from the interpolated normal in camera axes (planes
@@ -91,7 +86,7 @@ pub(crate) fn phong(
         .unwrap_or([0; 3])
     };
     let n = unit([value(acc, 1), value(acc, 2), value(acc, 3)]);
-    let color = attributes(acc, [4, 5, 6], scale, precision).map(|c| c.min(u16::MAX as u32));
+    let color = attributes(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
     let exp = scale.depth_exp;
     const ONE: i64 = 1 << RAY_FRACTION;
     // |X|, |Y| < 2^48 (guard band): fit to 31 bits, keeping the direction. Only the specular
@@ -161,6 +156,7 @@ mod tests {
                 Scale {
                     depth_exp: 0,
                     weight_shift: s,
+                    affine: false,
                 },
             )[0] as f64;
             let want = a as f64;

@@ -3,7 +3,7 @@
 
 use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
-use crate::fixmath::{bit_length, div_u64_u32, mul_wide};
+use crate::fixmath::{bit_length, div_u64_u32, mul_u32_wide, mul_wide};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex, PLANE_FRACTION};
@@ -352,14 +352,12 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         cache.fill(VertexSlot::EMPTY);
         match self.options.shading {
             Shading::Gouraud => {
-                let gouraud = Gouraud {
-                    precision: self.options.precision,
-                };
+                let gouraud = Gouraud;
                 let mut sink = Shade {
                     target: &mut target,
                     fragment: &gouraud,
                 };
-                self.draw::<3, 4>(band, GouraudAttrs, &mut sink, cache)
+                self.draw::<3, 4, _>(band, GouraudAttrs, &mut sink, cache)
             }
             Shading::Phong => {
                 let phong = Phong {
@@ -371,7 +369,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     target: &mut target,
                     fragment: &phong,
                 };
-                self.draw::<6, 7>(band, PhongAttrs, &mut sink, cache)
+                self.draw::<6, 7, _>(band, PhongAttrs, &mut sink, cache)
             }
         }
         Ok(())
@@ -404,7 +402,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             width: w,
             first,
         };
-        self.draw::<3, 4>(first..rows.end as i64, GouraudAttrs, &mut sink, &mut []);
+        self.draw::<3, 4, _>(first..rows.end as i64, GouraudAttrs, &mut sink, &mut []);
         Ok(())
     }
 
@@ -412,10 +410,10 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     /// corner's `K` attributes; `span(planes, j, i0, i1, scale)` receives each covered run of
     /// pixels with the triangle's `N = K + 1` interpolation planes (depth, then each attribute
     /// times the perspective weight) and their scale.
-    fn draw<const K: usize, const N: usize>(
+    fn draw<const K: usize, const N: usize, A: Attributes<K>>(
         &self,
         band: Range<i64>,
-        attrs: impl Attributes<K>,
+        attrs: A,
         sink: &mut impl Sink<N>,
         cache: &mut [VertexSlot],
     ) {
@@ -474,12 +472,13 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                         continue;
                     }
                 }
-                let scale = self.attribute_values(&mut rv, &attrs.corners(self, idx, &pv), depth);
+                let corners = attrs.corners(self, idx, &pv);
+                let scale = self.attribute_values(&mut rv, &corners, depth, A::AFFINE_SLACK);
                 self.fill(&rv, &band, width, scale, sink);
                 continue;
             }
             let corner = attrs.corners(self, idx, &pv);
-            self.draw_clipped(&pv, corner, clipped, &band, sink);
+            self.draw_clipped(&pv, corner, A::AFFINE_SLACK, clipped, &band, sink);
         }
     }
 
@@ -492,6 +491,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         &self,
         pv: &[&ProjectedVertex; 3],
         corner: [[i32; K]; 3],
+        slack: [u64; K],
         clipped: u8,
         band: &Range<i64>,
         sink: &mut impl Sink<N>,
@@ -530,7 +530,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             let _ = attrs_k.push(a);
         }
         let depth = depth_values(&mut rv, &z);
-        let scale = self.attribute_values(&mut rv, &attrs_k, depth);
+        let scale = self.attribute_values(&mut rv, &attrs_k, depth, slack);
         // Culling by the polygon's orientation on screen (its area is the fan's sum).
         let fan = |i: usize| [rv[0], rv[i], rv[i + 1]];
         if self.options.culling == Culling::BackFaces {
@@ -545,24 +545,29 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     }
 
     /// Sets the attribute values of a polygon's vertices, whose depth values `depth` holds:
-    /// each attribute times the perspective weight (or the attribute itself, affine). Returns
-    /// the planes' scale.
+    /// each attribute times the perspective weight, or the attribute itself where affine
+    /// interpolation is as good (see [`Attributes::AFFINE_SLACK`]) or asked for. Returns the
+    /// planes' scale.
     #[inline]
     fn attribute_values<const K: usize, const N: usize>(
         &self,
         rv: &mut [RasterVertex<N>],
         attrs: &[[i32; K]],
         depth: DepthValues,
+        slack: [u64; K],
     ) -> Scale {
         // Attributes times the perspective weight d / 2^s, rounded: the weight keeps its
         // fraction. With s = bitlen(d_max) - 15, d / 2^s < 2^15 and |a| <= 2^16, so every
         // value is below 2^31; the pixel divides by the depth plane (see `fragment`).
         let s = bit_length(depth.max as u64).saturating_sub(WEIGHT_BITS);
-        let affine = self.options.precision == Precision::Affine;
+        let all = self.options.precision == Precision::Affine;
+        let flat = !all
+            && slack.iter().any(|&s| s > 0)
+            && nearly_flat(attrs, depth.max - depth.min, depth.min, slack);
         for (r, a) in rv.iter_mut().zip(attrs) {
             let d = r.values[0] as i64;
             for k in 0..K {
-                r.values[1 + k] = if affine {
+                r.values[1 + k] = if all || (flat && slack[k] > 0) {
                     a[k] // screen-space affine: the attribute itself
                 } else {
                     let aw = mul_wide(a[k], d as i32); // < 2^46
@@ -573,6 +578,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         Scale {
             depth_exp: depth.exp,
             weight_shift: s,
+            affine: all || flat,
         }
     }
 
@@ -816,16 +822,47 @@ trait Fragment<const N: usize> {
 }
 
 /// How a triangle's planes are scaled: the depth plane is `2^30 2^depth_exp / z`, and each
-/// attribute plane is the attribute times `d / 2^weight_shift`.
+/// attribute plane is the attribute times `d / 2^weight_shift`, or (`affine`) the attribute
+/// itself: every attribute with `Precision::Affine`, else those with a nonzero
+/// [`Attributes::AFFINE_SLACK`].
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Scale {
     pub depth_exp: u32,
     pub weight_shift: u32,
+    pub affine: bool,
 }
 
-struct Gouraud {
-    precision: Precision,
+/// Whether screen-space affine interpolation of each attribute `k` of `attrs` with a nonzero
+/// `slack[k]` is within `slack[k] / 2` units of the perspective-correct one at every pixel of a
+/// polygon whose depth values span `[d_min, d_min + d_span]`. At a pixel with screen weights `w_i` and `D = sum w_i d_i`, the
+/// difference is `sum w_i (a_i - c) (d_i / D - 1)` for any `c`; with `c` mid-range that is at
+/// most `(R / 2) d_span / d_min`, `R` the attribute's range over the corners. So the test is
+/// `R d_span <= slack d_min` (`R < 2^17`, `d_span <= 2^30`: below 2^47).
+#[inline]
+fn nearly_flat<const K: usize>(
+    attrs: &[[i32; K]],
+    d_span: i64,
+    d_min: i64,
+    slack: [u64; K],
+) -> bool {
+    for k in 0..K {
+        if slack[k] == 0 {
+            continue;
+        }
+        let (mut lo, mut hi) = (i32::MAX, i32::MIN);
+        for a in attrs {
+            lo = lo.min(a[k]);
+            hi = hi.max(a[k]);
+        }
+        let range = (hi as i64 - lo as i64) as u32; // below 2^17
+        if mul_u32_wide(range, d_span as u32) > slack[k] * d_min as u64 {
+            return false;
+        }
+    }
+    true
 }
+
+struct Gouraud;
 impl Fragment<4> for Gouraud {
     type Ray = ();
     #[inline]
@@ -834,7 +871,7 @@ impl Fragment<4> for Gouraud {
     fn step(&self, _: &mut ()) {}
     #[inline]
     fn shade(&self, acc: &[i64; 4], _: &(), scale: Scale) -> [u8; 3] {
-        fragment::gouraud(acc, scale, self.precision)
+        fragment::gouraud(acc, scale)
     }
 }
 
@@ -877,6 +914,11 @@ pub(crate) fn depth_key(acc: i64, p: u32) -> u32 {
 
 /// Per-corner attributes of a triangle, before clipping (each below 2^16 in magnitude).
 trait Attributes<const K: usize> {
+    /// Per attribute, twice the error in its units that affine interpolation may add (see
+    /// `nearly_flat`), or 0 for an attribute always weighted: a triangle within every nonzero
+    /// slack takes those attributes affinely, and its pixels skip their perspective division.
+    const AFFINE_SLACK: [u64; K];
+
     fn corners<I: VertexIndex>(
         &self,
         frame: &Frame<'_, I>,
@@ -888,6 +930,8 @@ trait Attributes<const K: usize> {
 /// Gouraud: the lit colour (Q16, at most 2^16).
 struct GouraudAttrs;
 impl Attributes<3> for GouraudAttrs {
+    /// 2^-12 of full light (Q16): 16 units, a sixteenth of an 8-bit level.
+    const AFFINE_SLACK: [u64; 3] = [32; 3];
     #[inline]
     fn corners<I: VertexIndex>(
         &self,
@@ -905,6 +949,11 @@ impl Attributes<3> for GouraudAttrs {
 /// the eye or a light.
 struct PhongAttrs;
 impl Attributes<6> for PhongAttrs {
+    /// Colours (U4F12) 1 unit, 2^-12. Normals stay weighted: they are normalized at the pixel,
+    /// which divides their error by their interpolated length, and that can be small where
+    /// the corners' normals differ much (measured: 15 levels off at a crease of the course
+    /// scene with 8 units allowed).
+    const AFFINE_SLACK: [u64; 6] = [0, 0, 0, 2, 2, 2];
     #[inline]
     fn corners<I: VertexIndex>(
         &self,
@@ -919,5 +968,44 @@ impl Attributes<6> for PhongAttrs {
             let c = colors[i].map(|c| c.to_bits() as i32);
             [n[0], n[1], n[2], c[0], c[1], c[2]]
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+
+    /// Where `nearly_flat` lets a triangle take its attributes affinely, affine and
+    /// perspective-correct interpolation differ by at most `slack / 2` units at every point
+    /// inside, over random corners, depth spreads from none to wide, and random points.
+    #[test]
+    fn nearly_flat_bounds_the_affine_error() {
+        let mut next = crate::fixmath::xorshift(0x6a09_e667_f3bc_c909);
+        let (mut flat, mut worst) = (0, 0.0f64);
+        for case in 0..200_000u32 {
+            let slack = [32u64, 2][case as usize % 2];
+            let d_min = (next() % (1 << 30)) as i64 + 1;
+            let spread = (next() >> (next() % 64)) as i64 % (d_min / 64 + 1);
+            let d = [0; 3].map(|_| d_min + (next() as i64).rem_euclid(spread + 1));
+            let range = 1i64 << (next() % 17);
+            let attrs = [0; 3].map(|_| [(next() as i64).rem_euclid(range) as i32]);
+            let (lo, hi) = (*d.iter().min().unwrap(), *d.iter().max().unwrap());
+            if !nearly_flat(&attrs, hi - lo, lo, [slack]) {
+                continue;
+            }
+            flat += 1;
+            let w = [0; 3].map(|_| (next() % 1000) as f64 + 1.0);
+            let persp = (0..3)
+                .map(|i| w[i] * d[i] as f64 * attrs[i][0] as f64)
+                .sum::<f64>()
+                / (0..3).map(|i| w[i] * d[i] as f64).sum::<f64>();
+            let affine =
+                (0..3).map(|i| w[i] * attrs[i][0] as f64).sum::<f64>() / w.iter().sum::<f64>();
+            worst = worst.max((persp - affine).abs() / slack as f64);
+        }
+        assert!(flat > 10_000, "only {flat} flat cases");
+        assert!(worst <= 0.5 + 1e-9, "worst {worst} of the slack");
+        std::println!("flat {flat}, worst {worst} of the slack");
     }
 }

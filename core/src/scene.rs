@@ -216,7 +216,10 @@ pub enum Culling {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Precision {
     /// Perspective-correct attributes, unit vectors to 2^-15 (one Newton step): the
-    /// configuration the accuracy tests hold to their tolerances.
+    /// configuration the accuracy tests hold to their tolerances. A triangle whose colours (or
+    /// Gouraud intensities) vary so little across its depth range that affine interpolation is
+    /// within 2^-12 of the perspective-correct value at every pixel takes them affinely,
+    /// skipping their per-pixel division; normals are always weighted.
     #[default]
     Default,
     /// Per-pixel unit vectors from the reciprocal-square-root table alone (error up to 2^-8),
