@@ -930,8 +930,9 @@ trait Attributes<const K: usize> {
 /// Gouraud: the lit colour (Q16, at most 2^16).
 struct GouraudAttrs;
 impl Attributes<3> for GouraudAttrs {
-    /// 2^-12 of full light (Q16): 16 units, a sixteenth of an 8-bit level.
-    const AFFINE_SLACK: [u64; 3] = [32; 3];
+    /// 2^-13 of full light (Q16): 8 units, a thirty-second of an 8-bit level. (Measured on
+    /// the course scene: 2^-12 raised the diffuse mean error by a third; 2^-13 keeps it.)
+    const AFFINE_SLACK: [u64; 3] = [16; 3];
     #[inline]
     fn corners<I: VertexIndex>(
         &self,
