@@ -561,9 +561,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         // value is below 2^31; the pixel divides by the depth plane (see `fragment`).
         let s = bit_length(depth.max as u64).saturating_sub(WEIGHT_BITS);
         let all = self.options.precision == Precision::Affine;
-        let flat = !all
-            && slack.iter().any(|&s| s > 0)
-            && nearly_flat(attrs, depth.max - depth.min, depth.min, slack);
+        let flat = !all && nearly_flat(attrs, depth.max - depth.min, depth.min, slack);
         for (r, a) in rv.iter_mut().zip(attrs) {
             let d = r.values[0] as i64;
             for k in 0..K {
@@ -834,10 +832,12 @@ pub(crate) struct Scale {
 
 /// Whether screen-space affine interpolation of each attribute `k` of `attrs` with a nonzero
 /// `slack[k]` is within `slack[k] / 2` units of the perspective-correct one at every pixel of a
-/// polygon whose depth values span `[d_min, d_min + d_span]`. At a pixel with screen weights `w_i` and `D = sum w_i d_i`, the
-/// difference is `sum w_i (a_i - c) (d_i / D - 1)` for any `c`; with `c` mid-range that is at
-/// most `(R / 2) d_span / d_min`, `R` the attribute's range over the corners. So the test is
-/// `R d_span <= slack d_min` (`R < 2^17`, `d_span <= 2^30`: below 2^47).
+/// polygon whose depth values span `[d_min, d_min + d_span]`; false when no attribute has a
+/// slack. At a pixel with screen weights `w_i` and `D = sum w_i d_i`, the difference is
+/// `sum w_i (a_i - c) (d_i / D - 1)` for any `c`; with `c` mid-range that is at most
+/// `(R / 2) d_span / d_min`, `R` the attribute's range over the corners. So the test is
+/// `R d_span <= slack d_min` (`R <= 2^17`, `d_span <= 2^30`: at most 2^47; `slack d_min` below
+/// 2^36).
 #[inline]
 fn nearly_flat<const K: usize>(
     attrs: &[[i32; K]],
@@ -845,6 +845,9 @@ fn nearly_flat<const K: usize>(
     d_min: i64,
     slack: [u64; K],
 ) -> bool {
+    if slack.iter().all(|&s| s == 0) {
+        return false;
+    }
     for k in 0..K {
         if slack[k] == 0 {
             continue;
@@ -854,7 +857,7 @@ fn nearly_flat<const K: usize>(
             lo = lo.min(a[k]);
             hi = hi.max(a[k]);
         }
-        let range = (hi as i64 - lo as i64) as u32; // below 2^17
+        let range = (hi as i64 - lo as i64) as u32; // at most 2^17
         if mul_u32_wide(range, d_span as u32) > slack[k] * d_min as u64 {
             return false;
         }

@@ -1,13 +1,13 @@
 //! Sorting the front-to-back drawing order: `u64` keys (a triangle's nearest depth above its
 //! index) in ascending order, in place, with no allocation and little code.
 //!
-//! A bucket pass on the high 32 bits (the depth) spreads the keys over up to 256 buckets in place
-//! (an American flag sort: counts, then each key swapped straight into its bucket), and each
-//! bucket is then sorted alone: by insertion when it is small, else by another pass over its
-//! own range, and by heapsort where depths are all equal or the passes nest three deep, so
-//! the worst case stays `O(n log n)` whatever the keys and the stack bounded (2 KB a pass). The result is the sorted slice, as
-//! `sort_unstable` gives it, from much less code (the standard sort was about 8 KB of Cortex-M3
-//! firmware).
+//! A bucket pass on the high 32 bits (the depth) spreads the keys over up to 256 buckets in
+//! place (an American flag sort: counts, then each key swapped straight into its bucket), and
+//! each bucket is then sorted alone: by insertion when it is small, else by another pass over
+//! its own range, and by heapsort where its depths are all equal or the passes nest three deep.
+//! So the worst case stays `O(n log n)` whatever the keys, and the stack is bounded (2 KB a
+//! pass, three passes deep). The result is the sorted slice, as `sort_unstable` gives it, from
+//! much less code (the standard sort was about 8 KB of Cortex-M3 firmware).
 
 /// The most buckets of one in-place pass.
 const BUCKETS: usize = 256;
@@ -25,7 +25,7 @@ pub(crate) fn sort_keys(keys: &mut [u64]) {
 
 /// Sorts `keys` by insertion when short, by heapsort when their depths are all equal or the
 /// passes nest too deep, else by one bucket pass and each bucket in turn (`depth` passes
-/// above; each pass narrows the depths' range by 2^8, so the nesting is shallow).
+/// above; each pass narrows the depths' range by its bucket count, so the nesting is shallow).
 fn sort_run(keys: &mut [u64], depth: u32) {
     if keys.len() <= INSERTION_MAX {
         return insertion_sort(keys);
