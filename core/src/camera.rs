@@ -1,6 +1,6 @@
 //! Stage 2: the look-at camera and the pinhole projection.
 
-use crate::fixmath::{div_i64_u32, div_u64_u32, mul_i64_i32, mul_wide, normalize_q30_i64};
+use crate::fixmath::{div_i64_u32, mul_i64_i32, mul_wide, normalize_q30_i64, Divisor};
 use crate::scene::{Lens, Position, MAX_COORD, MAX_IMAGE_DIM};
 use crate::Error;
 
@@ -201,15 +201,14 @@ impl Projection {
     /// Every value is below 2^62 in magnitude (`k < 2^31`, coordinates below 2^30).
     #[inline]
     pub(crate) fn plane_values(&self, c: [i32; 3], near: i32) -> [i64; 5] {
-        let (x, y, z) = (c[0] as i64, c[1] as i64, c[2] as i64);
+        let z = c[2] as i64;
         let gz = (GUARD_BAND << 16) * z; // < 2^60
-        [
-            z - near as i64,
-            gz + self.kx * x,
-            gz - self.kx * x,
-            gz - self.ky * y,
-            gz + self.ky * y,
-        ]
+                                         // k below 2^31 fits i32: 32 x 32-bit products.
+        let (kx, ky) = (
+            mul_wide(self.kx as i32, c[0]),
+            mul_wide(self.ky as i32, c[1]),
+        );
+        [z - near as i64, gz + kx, gz - kx, gz - ky, gz + ky]
     }
 
     /// [`Projection::plane_values`] of a Q.16 point (`|c| < 2^46`), in `i128` (below 2^78).
@@ -240,16 +239,17 @@ impl Projection {
     }
 
     /// Screen position in Q.12 pixels of a camera-space point inside all clip planes
-    /// (`z >= near > 0` and within the guard band, so `|k x / z| <= 2^14` pixels).
+    /// (`z >= near > 0` and within the guard band, so `|k x / z| <= 2^14` pixels), given its
+    /// depth as a divisor `z_div`.
     #[inline]
-    pub(crate) fn project(&self, c: [i32; 3]) -> [i32; 2] {
+    pub(crate) fn project(&self, c: [i32; 3], z_div: &Divisor) -> [i32; 2] {
         let z = c[2] as i64;
         // k x / z in Q.12 = (k x) / (z << 4) (k is Q16.16): k x < 2^61, z << 4 < 2^34.
         // Rounded to nearest, halves away from zero: (|k x| + 8 z) / (16 z), divided by 16 first
         // (floor(n / (16 z)) = floor(floor(n / 16) / z)) so the divisor z is below 2^32.
         const _: () = assert!(16 - SUBPIXEL_BITS == 4);
         let r = |a: i64| {
-            let q = div_u64_u32((a.unsigned_abs() + 8 * z as u64) >> 4, z as u32) as i64;
+            let q = z_div.divide((a.unsigned_abs() + 8 * z as u64) >> 4) as i64;
             let m = a >> 63; // the sign without a branch: 0 or -1
             (q ^ m) - m
         };
@@ -397,11 +397,20 @@ mod tests {
         let p = Projection::new(&lens, 100, 50).unwrap();
         // Centre of the image.
         const ONE: i32 = 1 << SUBPIXEL_BITS;
-        assert_eq!(p.project([0, 0, 10]), [50 * ONE, 25 * ONE]);
+        assert_eq!(
+            p.project([0, 0, 10], &Divisor::new(10).unwrap()),
+            [50 * ONE, 25 * ONE]
+        );
         // x/z = 1 reaches the right sensor edge: px = (1 + 1) * 100 / 2 = 100.
-        assert_eq!(p.project([10, 0, 10]), [100 * ONE, 25 * ONE]);
+        assert_eq!(
+            p.project([10, 0, 10], &Divisor::new(10).unwrap()),
+            [100 * ONE, 25 * ONE]
+        );
         // y/z = 1 reaches the top edge: py = 0.
-        assert_eq!(p.project([0, 10, 10]), [50 * ONE, 0]);
+        assert_eq!(
+            p.project([0, 10, 10], &Divisor::new(10).unwrap()),
+            [50 * ONE, 0]
+        );
         assert!(Projection::new(&lens, 0, 5).is_err());
         assert!(Projection::new(&lens, 8193, 5).is_err());
         let bad = Lens {

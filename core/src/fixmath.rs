@@ -319,6 +319,102 @@ pub fn div_u64_u32(n: u64, d: u32) -> u64 {
     }
 }
 
+/// A divisor `d > 0` used for several divisions: on 32-bit targets it keeps `d` normalized
+/// (shifted until its top bit is set) and its reciprocal `v = floor((2^64 - 1) / d) - 2^32`, so
+/// that each quotient below 2^32 costs one widening product and a few corrections instead of a
+/// long division (Moller and Granlund, "Improved division by invariant integers", 2011,
+/// algorithm 4). The vertex stage divides by each vertex's depth three times. On 64-bit targets
+/// it is the native division. Both give the exact quotient.
+#[derive(Clone, Copy, Debug)]
+pub struct Divisor {
+    d: u32,
+    /// `d` shifted left by `shift`, its top bit set.
+    normalized: u32,
+    shift: u32,
+    /// The reciprocal of `normalized` (the divisions of 32-bit targets only).
+    v: u32,
+}
+
+impl Divisor {
+    /// The divisor 1.
+    pub const ONE: Divisor = Divisor {
+        d: 1,
+        normalized: 1 << 31,
+        shift: 31,
+        v: u32::MAX, // floor((2^64 - 1) / 2^31) - 2^32
+    };
+
+    /// The divisor `d`, or `None` for 0. On 32-bit targets computing the reciprocal takes one
+    /// long division; where the native division serves it is not computed.
+    #[inline]
+    pub fn new(d: u32) -> Option<Divisor> {
+        if cfg!(target_pointer_width = "64") {
+            (d != 0).then_some(Divisor {
+                d,
+                normalized: 0,
+                shift: 0,
+                v: 0,
+            })
+        } else {
+            Divisor::with_reciprocal(d)
+        }
+    }
+
+    /// [`Divisor::new`] with the reciprocal, on every target.
+    #[inline]
+    fn with_reciprocal(d: u32) -> Option<Divisor> {
+        if d == 0 {
+            return None;
+        }
+        let shift = leading_zeros_u32(d);
+        let normalized = d << shift;
+        // floor((2^64 - 1) / n) - 2^32 = floor(((2^32 - 1 - n) 2^32 + 2^32 - 1) / n), whose
+        // high word 2^32 - 1 - n is below n (n >= 2^31): a quotient below 2^32.
+        let v = div_u64_by_u32_below(!normalized, u32::MAX, normalized);
+        Some(Divisor {
+            d,
+            normalized,
+            shift,
+            v,
+        })
+    }
+
+    /// `floor(n / d)`, exact for every `n`.
+    #[inline]
+    pub fn divide(&self, n: u64) -> u64 {
+        if cfg!(target_pointer_width = "64") {
+            n / self.d as u64
+        } else {
+            self.divide_narrow(n)
+        }
+    }
+
+    /// [`Divisor::divide`] by the reciprocal (what 32-bit targets run; tested on the host with
+    /// [`Divisor::with_reciprocal`]). A quotient of 2^32 or more takes the long division.
+    #[inline]
+    fn divide_narrow(&self, n: u64) -> u64 {
+        if n >> 32 >= self.d as u64 {
+            return div_u64_u32_narrow(n, self.d);
+        }
+        // n < d 2^32, so n 2^shift < normalized 2^32 < 2^64: the high word is below the divisor.
+        let u = n << self.shift;
+        let (u1, u0) = ((u >> 32) as u32, u as u32);
+        let d = self.normalized;
+        // (q1, q0) = v u1 + u: a two-word sum, modulo 2^64 (the algorithm's own wrap).
+        let q = mul_u32_wide(self.v, u1).wrapping_add(u);
+        let (mut q1, q0) = (((q >> 32) as u32).wrapping_add(1), q as u32);
+        let mut r = u0.wrapping_sub(q1.wrapping_mul(d));
+        if r > q0 {
+            q1 = q1.wrapping_sub(1);
+            r = r.wrapping_add(d);
+        }
+        if r >= d {
+            q1 += 1;
+        }
+        q1 as u64
+    }
+}
+
 /// `floor(n / d)` for `d > 0` from 32-bit divisions only: the high word by `d`, then the
 /// remainder and the low word by long division in base 2^16 with a normalized divisor
 /// (Knuth's algorithm D, as in Hacker's Delight's `divlu`). Exact for every `n` and `d > 0`.
@@ -756,6 +852,47 @@ mod tests {
         }
         for (n, d) in cases {
             assert_eq!(div_u64_u32_narrow(n, d), n / d as u64, "{n} / {d}");
+        }
+    }
+
+    /// Division by a reciprocal against the native division: every divisor class, dividends
+    /// whose quotients are just below and above 2^32, and exact multiples (the corrections).
+    #[test]
+    fn divisor_divides_exactly() {
+        let mut next = xorshift(0x3c6e_f372_fe94_f82b);
+        assert!(Divisor::new(0).is_none() && Divisor::with_reciprocal(0).is_none());
+        let one = Divisor::with_reciprocal(1).unwrap();
+        let c = Divisor::ONE;
+        assert_eq!(
+            (one.d, one.normalized, one.shift, one.v),
+            (c.d, c.normalized, c.shift, c.v)
+        );
+        for round in 0..200_000u32 {
+            let d = match round % 4 {
+                0 => ((next() >> (next() % 64)) as u32).max(1),
+                1 => [1, 2, 3, 0x8000_0000, 0x8000_0001, u32::MAX][round as usize / 4 % 6],
+                _ => (next() as u32 >> (next() % 32)).max(1),
+            };
+            let div = Divisor::with_reciprocal(d).unwrap();
+            let q = next() >> (next() % 64);
+            let m = (d as u64).wrapping_mul(q & 0xffff_ffff);
+            let big = ((d as u64) << 32).wrapping_sub(1 + next() % 3);
+            for n in [
+                next() >> (next() % 64),
+                m,
+                m.wrapping_sub(1),
+                m.wrapping_add(1),
+                big,
+                u64::MAX,
+                0,
+            ] {
+                assert_eq!(div.divide_narrow(n), n / d as u64, "{n} / {d}");
+                assert_eq!(
+                    Divisor::new(d).unwrap().divide(n),
+                    n / d as u64,
+                    "{n} / {d}"
+                );
+            }
         }
     }
 }

@@ -107,7 +107,8 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let e = bit_length(d) as i32 - 32;
     let m = if e >= 0 { d >> e } else { d << -e } as u32;
     let r = div_u64_u32(u64::MAX >> 1, m) as i64; // (2^31, 2^32)
-    let sign = det.signum();
+                                                  // With det's sign (a negation, not a 64-bit product).
+    let signed = |c: i64| if det < 0 { -c } else { c };
     // A step in Q.24 per pixel is the gradient times 2^(12 + 24): for a product `p` of a plane's
     // numerator and `r` (shifted down by t), p 2^(t + 36 - 63 - e). Huge gradients are kept
     // modulo 2^64 (see the module).
@@ -132,7 +133,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let thin = mul_u32_wide(extent + ONE as u32, extent) > d << ASPECT_BITS;
     // Weights times 2^(63 + e): coordinate differences (below 2^28) times r, below 2^60, with
     // det's sign; then shifted alike by t so the largest is below 2^30 and each fits i32.
-    let w = [dy2, -dy1, -dx2, dx1].map(|c| mul_i64_i32(r, (sign * c) as i32));
+    let w = [dy2, -dy1, -dx2, dx1].map(|c| mul_i64_i32(r, signed(c) as i32));
     let big = w.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
     let t = bit_length(big).saturating_sub(30);
     let w = w.map(|c| (c >> t) as i32);
@@ -154,8 +155,8 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         // accumulator units: v0 2^F - offset is the base.
         let (sx, sy, offset) = if thin {
             sliver_steps(
-                sign * (dv1 * dy2 - dv2 * dy1),
-                sign * (dv2 * dx1 - dv1 * dx2),
+                signed(dv1 * dy2 - dv2 * dy1),
+                signed(dv2 * dx1 - dv1 * dx2),
                 r,
                 e,
                 (ox, oy),
@@ -212,25 +213,41 @@ struct Edge {
 }
 
 impl Edge {
-    /// The edge from `(xa, ya)` to `(xb, yb)`, `ya < yb`, at row `j`.
+    /// The edge from `(xa, ya)` to `(xb, yb)`, `ya < yb`, at row `j` (with `ya <= j + 1/2 < yb`:
+    /// the rows walked).
     fn new(xa: i64, ya: i64, xb: i64, yb: i64, j: i64) -> Edge {
         let dy = yb - ya; // (0, 2^28)
         let dx = xb - xa; // |dx| < 2^28
         let den = ONE * dy; // < 2^40
 
         // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half a
-        // pixel; |xa| < 2^27 and |yc - ya| <= dy on the rows walked, so each term is below
-        // 2^56. In pixels that is num / den, and ceil(num / (dy 2^12)) =
-        // ceil(ceil(num / dy) / 2^12): one division with a divisor below 2^32, then a shift.
-        let num = mul_wide((xa - HALF) as i32, dy as i32)
-            + mul_wide((ONE * j + HALF - ya) as i32, dx as i32);
-        let first = ceil_div_one(ceil_div(num, dy as u32));
+        // pixel. In pixels that is num / den, and ceil(num / (dy 2^12)) = ceil(ceil(num / dy) /
+        // 2^12). Taken from the pixel `k` holding xa, xa = k 2^12 + xr with xr in [0, 2^12):
+        // num = k 2^12 dy + num_r with num_r = (xr - h) dy + (yc - ya) dx, and since k 2^12 dy
+        // is a multiple of dy, first = k + ceil(ceil(num_r / dy) / 2^12) and the remainder
+        // first den - num = f_r den - num_r for the part f_r = first - k.
+        let k = xa >> SUBPIXEL_BITS;
+        let xr = xa - k * ONE;
+        let dyc = ONE * j + HALF - ya; // [0, dy)
+        let (f_r, num_r) = if dy < 1 << 15 && dx.unsigned_abs() < 1 << 15 {
+            // A short edge (under 8 pixels each way): |num_r| <= 2^11 dy + dy |dx| < 2^31, so
+            // 32-bit products and one 32-bit division (one instruction on a Cortex-M3).
+            let num_r = (xr - HALF) as i32 * dy as i32 + dyc as i32 * dx as i32;
+            let q = num_r.div_euclid(dy as i32);
+            let c = q + (q * dy as i32 != num_r) as i32; // ceil(num_r / dy)
+            (ceil_div_one(c as i64), num_r as i64)
+        } else {
+            // |xr - h| < 2^12 and |yc - ya| < dy: each term below 2^56, divisor below 2^32.
+            let num_r = mul_wide((xr - HALF) as i32, dy as i32) + mul_wide(dyc as i32, dx as i32);
+            (ceil_div_one(ceil_div(num_r, dy as u32)), num_r)
+        };
         // The step ONE dx over den is dx over dy: quotient floor(dx / dy), remainder ONE times
         // dx mod dy.
         let step_q = (dx as i32).div_euclid(dy as i32) as i64; // both below 2^28: 32-bit
         Edge {
-            first,
-            rem: mul_i64_i32(den, first as i32) - num, // |first| < 2^16 (the guard band)
+            first: k + f_r,
+            // |f_r| < 2^17 (the guard band) and den < 2^40: below 2^57.
+            rem: mul_i64_i32(den, f_r as i32) - num_r,
             den,
             step_q,
             step_r: ONE * (dx as i32 - step_q as i32 * dy as i32) as i64, // below 2^28

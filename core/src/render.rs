@@ -240,7 +240,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         v
     }
 
-    /// The row groups of `band` (inclusive) for [`Frame::may_reach`]: all of them for a cached
+    /// The row groups of `band` (inclusive) for [`Frame::next_reaching`]: all of them for a cached
     /// frame.
     fn band_groups(&self, band: &Range<i64>) -> (u8, u8) {
         match self.vertices {
@@ -252,21 +252,33 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
     }
 
-    /// Whether a triangle can reach the row groups `groups` of a band, from its corners' row
-    /// groups alone (streaming frames). A corner in row `r` (the floor of its screen y) bounds
-    /// the rows whose centres the triangle covers to `[r_min, r_max]`, so a triangle whose
-    /// groups miss the band's draws nothing there. A corner that needs clipping
-    /// (`ROW_UNKNOWN`, above every group) always passes.
+    /// The first triangle at or after `from` that can reach the row groups `groups` of a band
+    /// (every one for a cached frame), or the triangle count. For a streaming frame this is
+    /// decided from the corners' row groups alone, in a loop of its own: a small device walks
+    /// every triangle for every band, so the walk must be cheap. A corner in row `r` (the floor
+    /// of its screen y) bounds the rows whose centres the triangle covers to `[r_min, r_max]`,
+    /// so a triangle whose groups all lie below the band's first or above its last draws
+    /// nothing there. A corner that needs clipping (`ROW_UNKNOWN`, above every group) always
+    /// passes.
     #[inline]
-    fn may_reach(&self, idx: [usize; 3], groups: (u8, u8)) -> bool {
-        match self.vertices {
-            Vertices::Cached(_) => true,
-            Vertices::Rows { rows, .. } => {
-                let (a, b, c) = (rows[idx[0]], rows[idx[1]], rows[idx[2]]);
-                let hi = a.max(b).max(c);
-                hi == ROW_UNKNOWN || (a.min(b).min(c) <= groups.1 && hi >= groups.0)
+    fn next_reaching(&self, from: usize, (first, last): (u8, u8)) -> usize {
+        let triangles = self.scene.mesh.triangles();
+        let Vertices::Rows { rows, .. } = self.vertices else {
+            return from;
+        };
+        // Corner indices are below the vertex count (the mesh checks them), which is `rows`'
+        // length (the frame checks it): `get` never misses, and keeps the loop panic-free.
+        let group = |i: I| rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN);
+        let mut n = from;
+        while let Some(t) = triangles.get(n) {
+            let (a, b, c) = (group(t[0]), group(t[1]), group(t[2]));
+            let hi = a.max(b).max(c);
+            if hi >= first && (a.min(b).min(c) <= last || hi == ROW_UNKNOWN) {
+                break;
             }
+            n += 1;
         }
+        n
     }
 
     /// Image width in pixels.
@@ -422,17 +434,19 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mesh = &self.scene.mesh;
         let triangles = mesh.triangles();
         let groups = self.band_groups(&band);
-        for n in 0..triangles.len() {
+        let mut n = 0;
+        while n < triangles.len() {
+            n = self.next_reaching(n, groups);
             // Mesh order, or the sorted order's low halves (triangle indices, below the count).
             let t = match self.order.get(n) {
                 Some(key) => (key & 0xffff_ffff) as usize,
                 None => n,
             };
-            let tri = &triangles[t];
+            n += 1;
+            let Some(tri) = triangles.get(t) else {
+                break;
+            };
             let idx = [tri[0].index(), tri[1].index(), tri[2].index()];
-            if !self.may_reach(idx, groups) {
-                continue;
-            }
             // The corners, by reference into the cache (or computed now, streaming).
             let owned;
             let pv: [&ProjectedVertex; 3] = match self.vertices {
@@ -491,7 +505,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         &self,
         pv: &[&ProjectedVertex; 3],
         corner: [[i32; K]; 3],
-        slack: [u64; K],
+        slack: [u32; K],
         clipped: u8,
         band: &Range<i64>,
         sink: &mut impl Sink<N>,
@@ -554,7 +568,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         rv: &mut [RasterVertex<N>],
         attrs: &[[i32; K]],
         depth: DepthValues,
-        slack: [u64; K],
+        slack: [u32; K],
     ) -> Scale {
         // Attributes times the perspective weight d / 2^s, rounded: the weight keeps its
         // fraction. With s = bitlen(d_max) - 15, d / 2^s < 2^15 and |a| <= 2^16, so every
@@ -843,7 +857,7 @@ fn nearly_flat<const K: usize>(
     attrs: &[[i32; K]],
     d_span: i64,
     d_min: i64,
-    slack: [u64; K],
+    slack: [u32; K],
 ) -> bool {
     if slack.iter().all(|&s| s == 0) {
         return false;
@@ -858,7 +872,7 @@ fn nearly_flat<const K: usize>(
             hi = hi.max(a[k]);
         }
         let range = (hi as i64 - lo as i64) as u32; // at most 2^17
-        if mul_u32_wide(range, d_span as u32) > slack[k] * d_min as u64 {
+        if mul_u32_wide(range, d_span as u32) > mul_u32_wide(slack[k], d_min as u32) {
             return false;
         }
     }
@@ -920,7 +934,7 @@ trait Attributes<const K: usize> {
     /// Per attribute, twice the error in its units that affine interpolation may add (see
     /// `nearly_flat`), or 0 for an attribute always weighted: a triangle within every nonzero
     /// slack takes those attributes affinely, and its pixels skip their perspective division.
-    const AFFINE_SLACK: [u64; K];
+    const AFFINE_SLACK: [u32; K];
 
     fn corners<I: VertexIndex>(
         &self,
@@ -935,7 +949,7 @@ struct GouraudAttrs;
 impl Attributes<3> for GouraudAttrs {
     /// 2^-13 of full light (Q16): 8 units, a thirty-second of an 8-bit level. (Measured on
     /// the course scene: 2^-12 raised the diffuse mean error by a third; 2^-13 keeps it.)
-    const AFFINE_SLACK: [u64; 3] = [16; 3];
+    const AFFINE_SLACK: [u32; 3] = [16; 3];
     #[inline]
     fn corners<I: VertexIndex>(
         &self,
@@ -957,7 +971,7 @@ impl Attributes<6> for PhongAttrs {
     /// which divides their error by their interpolated length, and that can be small where
     /// the corners' normals differ much (measured: 15 levels off at a crease of the course
     /// scene with 8 units allowed).
-    const AFFINE_SLACK: [u64; 6] = [0, 0, 0, 2, 2, 2];
+    const AFFINE_SLACK: [u32; 6] = [0, 0, 0, 2, 2, 2];
     #[inline]
     fn corners<I: VertexIndex>(
         &self,
@@ -988,7 +1002,7 @@ mod tests {
         let mut next = crate::fixmath::xorshift(0x6a09_e667_f3bc_c909);
         let (mut flat, mut worst) = (0, 0.0f64);
         for case in 0..200_000u32 {
-            let slack = [32u64, 2][case as usize % 2];
+            let slack = [32u32, 2][case as usize % 2];
             let d_min = (next() % (1 << 30)) as i64 + 1;
             let spread = (next() >> (next() % 64)) as i64 % (d_min / 64 + 1);
             let d = [0; 3].map(|_| d_min + (next() as i64).rem_euclid(spread + 1));

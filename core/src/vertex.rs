@@ -3,7 +3,7 @@
 //! the lit colour for Gouraud, the normal in camera axes for Phong.
 
 use crate::camera::{Camera, Projection};
-use crate::fixmath::normalize_q15;
+use crate::fixmath::{normalize_q15, Divisor};
 use crate::light::LightModel;
 use crate::normals::normal_q15;
 use crate::scene::{Color, Normal, Position, MAX_LIGHTS};
@@ -126,11 +126,13 @@ pub(crate) fn project_vertex(
     let cam = camera.to_camera(p);
     let outcode = projection.outcode(cam, camera.near());
     let (screen, z_exp, inv_z) = if outcode == 0 {
-        // z in [near, 2^30): q <= 29, and 2^(30 + q) < 2^60.
+        // z in [near, 2^30): q <= 29, and 2^(30 + q) < 2^60. One reciprocal serves the three
+        // divisions by z.
         let z = cam[2] as u32;
         let q = 31 - crate::fixmath::leading_zeros_u32(z);
-        let inv = crate::fixmath::div_u64_u32(1u64 << (30 + q), z) as u32;
-        (projection.project(cam), q as u8, inv)
+        let z_div = Divisor::new(z.max(1)).unwrap_or(Divisor::ONE); // z >= near >= 1 here
+        let inv = z_div.divide(1u64 << (30 + q)) as u32;
+        (projection.project(cam, &z_div), q as u8, inv)
     } else {
         ([0; 2], 0, 0)
     };

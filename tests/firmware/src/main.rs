@@ -173,18 +173,30 @@ fn band_frame(
     let mut depth = [0u32; W * MAX_BAND];
     // Transformed vertices shared by neighbouring triangles of a band (44 bytes a slot).
     let mut cache = [VertexSlot::EMPTY; VERTEX_CACHE];
+    // Pass 0 is counted: one frame, band by band, each band handed on as a display driver
+    // would (here to `black_box`, so that nothing is optimized away). Pass 1 renders the same
+    // frame again and hashes it, uncounted: the hash alone costs a 64-bit multiply per byte,
+    // about 12 M instructions on the Cortex-M0.
     let mut hash = FNV_OFFSET;
     probe_start();
     let frame = Frame::new_streaming(scene, options, W, H, &mut rows)?;
-    let mut y = 0;
-    while y < H {
-        let end = (y + k).min(H);
-        let n = (end - y) * W;
-        frame.render_band_with_cache(y..end, &mut colors[..n], &mut depth[..n], &mut cache)?;
-        hash = fnv(hash, &colors[..n]);
-        y = end;
+    for pass in 0..2 {
+        let mut y = 0;
+        while y < H {
+            let end = (y + k).min(H);
+            let n = (end - y) * W;
+            frame.render_band_with_cache(y..end, &mut colors[..n], &mut depth[..n], &mut cache)?;
+            if pass == 0 {
+                core::hint::black_box(&colors[..n]);
+            } else {
+                hash = fnv(hash, &colors[..n]);
+            }
+            y = end;
+        }
+        if pass == 0 {
+            probe_stop();
+        }
     }
-    probe_stop();
     Ok(hash)
 }
 
