@@ -122,7 +122,7 @@ fn rsqrt_steps<const STEPS: u32>(s: u64) -> Option<(u32, u32)> {
         return None;
     }
     let sh = leading_zeros_u64(s) & !1; // even, 0..=62
-    let m = s << sh; // m in [2^62, 2^64)
+    let m = shl_u64(s, sh); // m in [2^62, 2^64)
     let x = m >> 34; // Q0.30, in [2^28, 2^30)
     let k = ((m >> 56) - 64) as usize; // top 8 bits in [64, 256)
     let mut y = RSQRT_SEED[k] as u64; // Q1.30, in (2^30, 2^31)
@@ -171,8 +171,8 @@ fn normalize_q15_steps<const STEPS: u32>(v: [i32; 3]) -> Option<[i32; 3]> {
     // v_i * y * 2^-e is the unit component; in Q1.15 that is (v_i * y) >> (e - 15).
     // |v_i| <= 2^31 and y <= 2^31 + small, so the product is below 2^63. e - 15 is in 16..=47.
     let sh = e - 15;
-    let round = 1i64 << (sh - 1);
-    let c = |a: i32| ((mul_i64_i32(y as i64, a) + round) >> sh) as i32;
+    let round = shl_u64(1, sh - 1) as i64;
+    let c = |a: i32| shr_i64(mul_i64_i32(y as i64, a) + round, sh) as i32;
     Some([c(v[0]), c(v[1]), c(v[2])])
 }
 
@@ -236,6 +236,63 @@ pub fn powi_q30(x: u32, mut n: u32) -> u32 {
         }
     }
     acc
+}
+
+/// `a >> s` (arithmetic) for `s < 64`: the plain shift, or on ARMv6-M the same from 32-bit
+/// shifts of the two halves instead of the library's 64-bit shift call. The same value on every
+/// target.
+#[inline]
+pub fn shr_i64(a: i64, s: u32) -> i64 {
+    #[cfg(not(armv6m))]
+    {
+        a >> s
+    }
+    #[cfg(armv6m)]
+    {
+        shr_i64_narrow(a, s)
+    }
+}
+
+/// [`shr_i64`] from 32-bit pieces (any target; tested against the plain shift).
+#[inline]
+pub fn shr_i64_narrow(a: i64, s: u32) -> i64 {
+    let (lo, hi) = (a as u32, (a >> 32) as i32);
+    if s == 0 {
+        a
+    } else if s < 32 {
+        let lo = (lo >> s) | ((hi as u32) << (32 - s));
+        ((((hi >> s) as i64) << 32) as u64 | lo as u64) as i64
+    } else {
+        (hi >> (s - 32)) as i64
+    }
+}
+
+/// `a << s` for `s < 64` (modulo 2^64): the plain shift, or on ARMv6-M from 32-bit shifts of
+/// the two halves. The same value on every target.
+#[inline]
+pub fn shl_u64(a: u64, s: u32) -> u64 {
+    #[cfg(not(armv6m))]
+    {
+        a << s
+    }
+    #[cfg(armv6m)]
+    {
+        shl_u64_narrow(a, s)
+    }
+}
+
+/// [`shl_u64`] from 32-bit pieces (any target; tested against the plain shift).
+#[inline]
+pub fn shl_u64_narrow(a: u64, s: u32) -> u64 {
+    let (lo, hi) = (a as u32, (a >> 32) as u32);
+    if s == 0 {
+        a
+    } else if s < 32 {
+        let hi = (hi << s) | (lo >> (32 - s));
+        ((hi as u64) << 32) | (lo << s) as u64
+    } else {
+        ((lo << (s - 32)) as u64) << 32
+    }
 }
 
 /// `a b` exactly for `u32` factors: the plain widening product (one `umull` on a Cortex-M3
@@ -852,6 +909,24 @@ mod tests {
         }
         for (n, d) in cases {
             assert_eq!(div_u64_u32_narrow(n, d), n / d as u64, "{n} / {d}");
+        }
+    }
+
+    /// The 32-bit-piece shifts against the plain 64-bit ones, for every shift count.
+    #[test]
+    fn narrow_shifts_match() {
+        let mut next = xorshift(0x510e_527f_ade6_82d1);
+        for _ in 0..20_000 {
+            let a = next() >> (next() % 64);
+            for s in 0..64 {
+                assert_eq!(shr_i64_narrow(a as i64, s), (a as i64) >> s, "{a} >> {s}");
+                assert_eq!(
+                    shr_i64_narrow(-(a as i64), s),
+                    -(a as i64) >> s,
+                    "-{a} >> {s}"
+                );
+                assert_eq!(shl_u64_narrow(a, s), a << s, "{a} << {s}");
+            }
         }
     }
 

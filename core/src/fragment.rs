@@ -6,7 +6,7 @@
 //! cancels; colours and Gouraud intensities are divided by `d / 2^s`.
 
 use crate::camera::RAY_FRACTION;
-use crate::fixmath::{mul_i64_i32, mul_wide, normalize_q15, normalize_q15_coarse};
+use crate::fixmath::{mul_i64_i32, mul_wide, normalize_q15, normalize_q15_coarse, shr_i64};
 use crate::light::{to_u8, LightModel};
 use crate::raster::PLANE_FRACTION;
 use crate::render::Scale;
@@ -108,16 +108,16 @@ pub(crate) fn phong(
             // The light term dominates: scale the ray down instead (|.| < 2^61).
             let s = sh.min(63) as u32;
             [
-                ld[0] - (ray[0] >> s),
-                ld[1] - (ray[1] >> s),
-                ld[2] - (ONE >> s),
+                ld[0] - shr_i64(ray[0], s),
+                ld[1] - shr_i64(ray[1], s),
+                ld[2] - shr_i64(ONE, s),
             ]
         } else {
             let s = (-sh).min(63) as u32;
             [
-                (ld[0] >> s) - ray[0],
-                (ld[1] >> s) - ray[1],
-                (ld[2] >> s) - ONE,
+                shr_i64(ld[0], s) - ray[0],
+                shr_i64(ld[1], s) - ray[1],
+                shr_i64(ld[2], s) - ONE,
             ]
         };
         *dst = unit(fit_i32(to_light));

@@ -14,7 +14,9 @@
 //! arithmetic gives the value wherever a pixel is drawn, even when a sliver's gradient is huge.
 
 use crate::camera::SUBPIXEL_BITS;
-use crate::fixmath::{bit_length, ceil_div, div_u64_u32, mul_i64_i32, mul_u32_wide, mul_wide};
+use crate::fixmath::{
+    bit_length, ceil_div, div_u64_u32, mul_i64_i32, mul_u32_wide, mul_wide, shr_i64,
+};
 
 /// Fraction bits of the plane accumulators.
 pub(crate) const PLANE_FRACTION: u32 = 24;
@@ -116,7 +118,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let scale = |sum: i64, t: u32| -> i64 {
         let sh = sh - t as i32;
         if sh >= 0 {
-            sum >> sh.min(63)
+            shr_i64(sum, sh.min(63) as u32)
         } else if sh > -64 {
             sum << -sh
         } else {

@@ -3,7 +3,7 @@
 
 use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
-use crate::fixmath::{bit_length, div_u64_u32, mul_u32_wide, mul_wide};
+use crate::fixmath::{bit_length, div_u64_u32, mul_u32_wide, mul_wide, shl_u64, shr_i64};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex, PLANE_FRACTION};
@@ -240,7 +240,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         v
     }
 
-    /// The row groups of `band` (inclusive) for [`Frame::next_reaching`]: all of them for a cached
+    /// The row groups of `band` (inclusive) for [`next_reaching`]: all of them for a cached
     /// frame.
     fn band_groups(&self, band: &Range<i64>) -> (u8, u8) {
         match self.vertices {
@@ -250,35 +250,6 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 ((band.end - 1) >> shift).min(254) as u8,
             ),
         }
-    }
-
-    /// The first triangle at or after `from` that can reach the row groups `groups` of a band
-    /// (every one for a cached frame), or the triangle count. For a streaming frame this is
-    /// decided from the corners' row groups alone, in a loop of its own: a small device walks
-    /// every triangle for every band, so the walk must be cheap. A corner in row `r` (the floor
-    /// of its screen y) bounds the rows whose centres the triangle covers to `[r_min, r_max]`,
-    /// so a triangle whose groups all lie below the band's first or above its last draws
-    /// nothing there. A corner that needs clipping (`ROW_UNKNOWN`, above every group) always
-    /// passes.
-    #[inline]
-    fn next_reaching(&self, from: usize, (first, last): (u8, u8)) -> usize {
-        let triangles = self.scene.mesh.triangles();
-        let Vertices::Rows { rows, .. } = self.vertices else {
-            return from;
-        };
-        // Corner indices are below the vertex count (the mesh checks them), which is `rows`'
-        // length (the frame checks it): `get` never misses, and keeps the loop panic-free.
-        let group = |i: I| rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN);
-        let mut n = from;
-        while let Some(t) = triangles.get(n) {
-            let (a, b, c) = (group(t[0]), group(t[1]), group(t[2]));
-            let hi = a.max(b).max(c);
-            if hi >= first && (a.min(b).min(c) <= last || hi == ROW_UNKNOWN) {
-                break;
-            }
-            n += 1;
-        }
-        n
     }
 
     /// Image width in pixels.
@@ -436,7 +407,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let groups = self.band_groups(&band);
         let mut n = 0;
         while n < triangles.len() {
-            n = self.next_reaching(n, groups);
+            if let Vertices::Rows { rows, .. } = self.vertices {
+                n = next_reaching(triangles, rows, n, groups);
+            }
             // Mesh order, or the sorted order's low halves (triangle indices, below the count).
             let t = match self.order.get(n) {
                 Some(key) => (key & 0xffff_ffff) as usize,
@@ -583,7 +556,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     a[k] // screen-space affine: the attribute itself
                 } else {
                     let aw = mul_wide(a[k], d as i32); // < 2^46
-                    ((aw + ((1i64 << s) >> 1)) >> s) as i32
+                    shr_i64(aw + (shl_u64(1, s) >> 1) as i64, s) as i32
                 };
             }
         }
@@ -682,6 +655,36 @@ fn corner_depths<const N: usize>(
     let p = pv[0].z_exp.min(pv[1].z_exp).min(pv[2].z_exp) as u32;
     // inv_z is at most 2^30 and z_exp >= p: at most 2^30.
     store_depths(rv, p, |k| (pv[k].inv_z >> (pv[k].z_exp as u32 - p)) as i64)
+}
+
+/// For a streaming frame (its vertices' row groups `rows`), the first triangle at or after
+/// `from` that can reach the row groups `first..=last` of a band, or the triangle count. A
+/// small device walks every triangle for every band, so the walk is a loop of its own, never
+/// inlined into the per-triangle body (whose registers it would share). A corner in row `r`
+/// (the floor of its screen y) bounds the rows whose centres the triangle covers to
+/// `[r_min, r_max]`, so a triangle whose groups all lie below the band's first or above its last
+/// draws nothing there. A corner that needs clipping (`ROW_UNKNOWN`, above every group) always
+/// passes.
+#[inline(never)]
+fn next_reaching<I: VertexIndex>(
+    triangles: &[[I; 3]],
+    rows: &[u8],
+    from: usize,
+    (first, last): (u8, u8),
+) -> usize {
+    // Corner indices are below the vertex count (the mesh checks them), which is `rows`' length
+    // (the frame checks it): `get` never misses, and keeps the loop panic-free.
+    let group = |i: I| rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN);
+    let mut n = from;
+    while let Some(t) = triangles.get(n) {
+        let (a, b, c) = (group(t[0]), group(t[1]), group(t[2]));
+        let hi = a.max(b).max(c);
+        if hi >= first && (a.min(b).min(c) <= last || hi == ROW_UNKNOWN) {
+            break;
+        }
+        n += 1;
+    }
+    n
 }
 
 /// The pixel centres of a band that an unclipped triangle's bounding box holds: columns
@@ -924,7 +927,7 @@ pub(crate) fn depth_key(acc: i64, p: u32) -> u32 {
     // Positive at a drawn pixel; `| 1` keeps it nonzero for the bit count whatever the rounding.
     let x = acc as u64 | 1;
     let lz = crate::fixmath::leading_zeros_u64(x); // >= 9
-    let mantissa = ((x << lz) >> 38) as u32 & ((1 << 25) - 1);
+    let mantissa = (shl_u64(x, lz) >> 38) as u32 & ((1 << 25) - 1);
     let exponent = (63 - lz) + 31 - p; // (0..=54) + 31 - (0..=30): 1..=85
     (exponent << 25) | mantissa
 }
