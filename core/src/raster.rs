@@ -204,23 +204,24 @@ fn sliver_steps(a: i64, b: i64, r: i64, e: i32, (ox, oy): (i64, i64)) -> (i64, i
 }
 
 /// An edge crossing stepped row by row: `first` is the first pixel whose centre is at or right
-/// of the edge on the current row.
+/// of the edge on the current row. Pixel indices fit `i32` (the guard band keeps them below
+/// 2^16), remainders need `i64`.
 struct Edge {
-    first: i64,
+    first: i32,
     /// `first * den - num`, in [0, den).
     rem: i64,
     den: i64,
-    step_q: i64,
+    step_q: i32,
     step_r: i64,
 }
 
 impl Edge {
-    /// The edge from `(xa, ya)` to `(xb, yb)`, `ya < yb`, at row `j` (with `ya <= j + 1/2 < yb`:
-    /// the rows walked).
-    fn new(xa: i64, ya: i64, xb: i64, yb: i64, j: i64) -> Edge {
+    /// The edge from `(xa, ya)` to `(xb, yb)` (Q.12, below 2^27 in magnitude), `ya < yb`, at row
+    /// `j` (with `ya <= j + 1/2 < yb`: the rows walked).
+    fn new(xa: i32, ya: i32, xb: i32, yb: i32, j: i32) -> Edge {
         let dy = yb - ya; // (0, 2^28)
         let dx = xb - xa; // |dx| < 2^28
-        let den = ONE * dy; // < 2^40
+        let den = ONE * dy as i64; // < 2^40
 
         // x(yc) - 1/2 = ((xa - h) dy + (yc - ya) dx) / dy with yc = j + 1/2 in Q.12 and h half a
         // pixel. In pixels that is num / den, and ceil(num / (dy 2^12)) = ceil(ceil(num / dy) /
@@ -229,30 +230,33 @@ impl Edge {
         // is a multiple of dy, first = k + ceil(ceil(num_r / dy) / 2^12) and the remainder
         // first den - num = f_r den - num_r for the part f_r = first - k.
         let k = xa >> SUBPIXEL_BITS;
-        let xr = xa - k * ONE;
-        let dyc = ONE * j + HALF - ya; // [0, dy)
+        let xr = xa - (k << SUBPIXEL_BITS);
+        let dyc = (j << SUBPIXEL_BITS) + HALF as i32 - ya; // [0, dy)
+        let xh = xr - HALF as i32; // [-2^11, 2^11)
         let (f_r, num_r) = if dy < 1 << 15 && dx.unsigned_abs() < 1 << 15 {
             // A short edge (under 8 pixels each way): |num_r| <= 2^11 dy + dy |dx| < 2^31, so
             // 32-bit products and one 32-bit division (one instruction on a Cortex-M3).
-            let num_r = (xr - HALF) as i32 * dy as i32 + dyc as i32 * dx as i32;
-            let q = num_r.div_euclid(dy as i32);
-            let c = q + (q * dy as i32 != num_r) as i32; // ceil(num_r / dy)
-            (ceil_div_one(c as i64), num_r as i64)
+            let num_r = xh * dy + dyc * dx;
+            let q = num_r.div_euclid(dy);
+            let c = q + (q * dy != num_r) as i32; // ceil(num_r / dy), below 2^17
+            (ceil_div_one(c), num_r as i64)
         } else {
-            // |xr - h| < 2^12 and |yc - ya| < dy: each term below 2^56, divisor below 2^32.
-            let num_r = mul_wide((xr - HALF) as i32, dy as i32) + mul_wide(dyc as i32, dx as i32);
-            (ceil_div_one(ceil_div(num_r, dy as u32)), num_r)
+            // |xr - h| < 2^12 and |yc - ya| < dy: each term below 2^56, divisor below 2^32;
+            // the quotient is within 2^28 + 2^11 of 0, so its ceiling in pixels fits i32.
+            let num_r = mul_wide(xh, dy) + mul_wide(dyc, dx);
+            let c = ceil_div(num_r, dy as u32) as i32;
+            (ceil_div_one(c), num_r)
         };
         // The step ONE dx over den is dx over dy: quotient floor(dx / dy), remainder ONE times
-        // dx mod dy.
-        let step_q = (dx as i32).div_euclid(dy as i32) as i64; // both below 2^28: 32-bit
+        // dx mod dy (below 2^28, so the remainder step is below 2^40).
+        let step_q = dx.div_euclid(dy);
         Edge {
             first: k + f_r,
             // |f_r| < 2^17 (the guard band) and den < 2^40: below 2^57.
-            rem: mul_i64_i32(den, f_r as i32) - num_r,
+            rem: mul_i64_i32(den, f_r) - num_r,
             den,
             step_q,
-            step_r: ONE * (dx as i32 - step_q as i32 * dy as i32) as i64, // below 2^28
+            step_r: ONE * (dx - step_q * dy) as i64,
         }
     }
 
@@ -267,25 +271,25 @@ impl Edge {
     }
 }
 
-/// First row whose centre is at or below `y` (Q.12).
+/// First row whose centre is at or below `y` (Q.12, below 2^27 in magnitude).
 #[inline]
-fn first_row(y: i64) -> i64 {
-    ceil_div_one(y - HALF)
+fn first_row(y: i32) -> i32 {
+    ceil_div_one(y - HALF as i32)
 }
 
-/// `ceil(a / ONE)`, by a shift (ONE is a power of two; `|a| < 2^62`).
+/// `ceil(a / ONE)`, by a shift (ONE is a power of two; `a` below 2^30 in magnitude).
 #[inline]
-fn ceil_div_one(a: i64) -> i64 {
-    (a + ONE - 1) >> SUBPIXEL_BITS
+fn ceil_div_one(a: i32) -> i32 {
+    (a + ONE as i32 - 1) >> SUBPIXEL_BITS
 }
 
 /// Fills a triangle: calls `span(j, i0, i1)` for each row `j` in `rows` with a non-empty run of
 /// covered pixels `i0..i1`, clipped to `0..width`. Zero-area triangles draw nothing.
 pub(crate) fn fill_triangle<const N: usize>(
     v: &[RasterVertex<N>; 3],
-    rows: core::ops::Range<i64>,
-    width: i64,
-    mut span: impl FnMut(i64, i64, i64),
+    rows: core::ops::Range<i32>,
+    width: i32,
+    mut span: impl FnMut(i32, i32, i32),
 ) {
     // The corners by y, ties in index order (a stable three-element insertion sort).
     let mut p = [0usize, 1, 2];
@@ -296,11 +300,11 @@ pub(crate) fn fill_triangle<const N: usize>(
             j -= 1;
         }
     }
-    let xy = |k: usize| (v[p[k]].x as i64, v[p[k]].y as i64);
+    let xy = |k: usize| (v[p[k]].x, v[p[k]].y);
     let ((xt, yt), (xm, ym), (xb, yb)) = (xy(0), xy(1), xy(2));
     // Side of the middle vertex against the long edge; zero means a zero-area triangle.
-    let side =
-        mul_wide((xb - xt) as i32, (ym - yt) as i32) - mul_wide((xm - xt) as i32, (yb - yt) as i32);
+    // Coordinate differences below 2^28: 32 x 32-bit products.
+    let side = mul_wide(xb - xt, ym - yt) - mul_wide(xm - xt, yb - yt);
     if side == 0 {
         return;
     }
@@ -369,7 +373,13 @@ pub fn triangle_spans(
         y,
         values: [0i32; 0],
     });
-    fill_triangle(&v, rows, width, span);
+    // Covered pixels lie within 2^15 of the origin (the corners' range): clamping the rows and
+    // the width to 2^20 changes nothing and keeps them in i32.
+    let c = |a: i64| a.clamp(-(1 << 20), 1 << 20) as i32;
+    let mut span = span;
+    fill_triangle(&v, c(rows.start)..c(rows.end), c(width), |j, i0, i1| {
+        span(j as i64, i0 as i64, i1 as i64)
+    });
     true
 }
 
@@ -392,7 +402,7 @@ mod tests {
     fn hits(w: usize, h: usize, tris: &[[RasterVertex<1>; 3]]) -> Vec<u8> {
         let mut buf = vec![0u8; w * h];
         for t in tris {
-            fill_triangle(t, 0..h as i64, w as i64, |j, i0, i1| {
+            fill_triangle(t, 0..h as i32, w as i32, |j, i0, i1| {
                 for i in i0..i1 {
                     buf[j as usize * w + i as usize] += 1;
                 }
@@ -499,7 +509,8 @@ mod tests {
             let (dx2, dy2) = ((pos[2][0] - v0[0]) as i128, (pos[2][1] - v0[1]) as i128);
             let extent = [dx1, dy1, dx2, dy2].iter().map(|c| c.abs()).max().unwrap();
             slivers += ((extent + ONE as i128) * extent > det.abs() << ASPECT_BITS) as u64;
-            fill_triangle(&t, 0..h, w, |j, i0, i1| {
+            fill_triangle(&t, 0..h as i32, w as i32, |j, i0, i1| {
+                let (j, i0, i1) = (j as i64, i0 as i64, i1 as i64);
                 for i in i0..i1 {
                     let (px, py) = ((i * ONE + HALF) as i128, (j * ONE + HALF) as i128);
                     let acc = p.at(i, j);

@@ -405,6 +405,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mesh = &self.scene.mesh;
         let triangles = mesh.triangles();
         let groups = self.band_groups(&band);
+        // Rows and columns are below 2^16 (the projection's limits): i32.
+        let band32 = (band.start as i32, band.end as i32);
         let mut n = 0;
         while n < triangles.len() {
             if let Vertices::Rows { rows, .. } = self.vertices {
@@ -436,7 +438,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             if clipped == 0 {
                 // The common case: no clipping, screen positions and whole depths known.
                 let screen = [pv[0].screen, pv[1].screen, pv[2].screen];
-                let Some(area) = centre_box(&screen, &band, width) else {
+                let Some(area) = centre_box(&screen, band32, width as i32) else {
                     continue;
                 };
                 let mut rv = [0, 1, 2].map(|k| RasterVertex {
@@ -455,7 +457,10 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     // depth.max <= 2^30, so the bound is below 2^31 and the accumulator below
                     // 2^55, where `depth_key` is monotonic.
                     let bound = depth.max + ((depth.max - depth.min) >> 8) + 16;
-                    if sink.hidden(&area, depth_key(bound << PLANE_FRACTION, depth.exp)) {
+                    if sink.hidden(
+                        &area,
+                        depth_key((bound as i64) << PLANE_FRACTION, depth.exp),
+                    ) {
                         continue;
                     }
                 }
@@ -579,8 +584,10 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         sink: &mut impl Sink<N>,
     ) {
         if let Some(planes_t) = planes(t) {
-            fill_triangle(t, band.clone(), width, |j, i0, i1| {
-                sink.span(&planes_t, j, i0, i1, scale)
+            // Rows and columns are below 2^16 (the projection's limits): i32.
+            let rows = band.start as i32..band.end as i32;
+            fill_triangle(t, rows, width as i32, |j, i0, i1| {
+                sink.span(&planes_t, j as i64, i0 as i64, i1 as i64, scale)
             });
         }
     }
@@ -606,8 +613,9 @@ fn depth_value(z: i64, p: u32) -> i64 {
 struct DepthValues {
     /// `p`: the depth plane is `2^30 2^p / z`.
     exp: u32,
-    min: i64,
-    max: i64,
+    /// The least and largest corner value, in [0, 2^30].
+    min: i32,
+    max: i32,
 }
 
 /// Sets the depth plane's values of a polygon's vertices from their camera depths `z` (Q.16
@@ -623,7 +631,7 @@ fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthV
         .unwrap_or(1)
         .max(1);
     let p = bit_length(z_near as u64) - 1; // 2^p <= z_near < 2^(p+1), p <= 30
-    store_depths(rv, p, |k| depth_value(z[k], p).min(DEPTH_ONE))
+    store_depths(rv, p, |k| depth_value(z[k], p).min(DEPTH_ONE) as i32)
 }
 
 /// Stores each corner's depth plane value `d(k)` (in [0, 2^30]) for exponent `p`, and their
@@ -632,12 +640,12 @@ fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthV
 fn store_depths<const N: usize>(
     rv: &mut [RasterVertex<N>],
     p: u32,
-    d: impl Fn(usize) -> i64,
+    d: impl Fn(usize) -> i32,
 ) -> DepthValues {
-    let (mut min, mut max) = (DEPTH_ONE, 0);
+    let (mut min, mut max) = (DEPTH_ONE as i32, 0);
     for (k, r) in rv.iter_mut().enumerate() {
         let d = d(k);
-        r.values[0] = d as i32;
+        r.values[0] = d;
         min = min.min(d);
         max = max.max(d);
     }
@@ -654,7 +662,7 @@ fn corner_depths<const N: usize>(
 ) -> DepthValues {
     let p = pv[0].z_exp.min(pv[1].z_exp).min(pv[2].z_exp) as u32;
     // inv_z is at most 2^30 and z_exp >= p: at most 2^30.
-    store_depths(rv, p, |k| (pv[k].inv_z >> (pv[k].z_exp as u32 - p)) as i64)
+    store_depths(rv, p, |k| (pv[k].inv_z >> (pv[k].z_exp as u32 - p)) as i32)
 }
 
 /// For a streaming frame (its vertices' row groups `rows`), the first triangle at or after
@@ -688,11 +696,12 @@ fn next_reaching<I: VertexIndex>(
 }
 
 /// The pixel centres of a band that an unclipped triangle's bounding box holds: columns
-/// `cols` and rows `rows` (half-open, non-empty).
+/// `cols` and rows `rows` (half-open, non-empty; pixel indices below 2^16, so `i32`, which a
+/// 32-bit target handles in one register).
 #[derive(Clone, Debug)]
 struct PixelBox {
-    cols: Range<i64>,
-    rows: Range<i64>,
+    cols: Range<i32>,
+    rows: Range<i32>,
 }
 
 impl PixelBox {
@@ -703,11 +712,15 @@ impl PixelBox {
     }
 }
 
-/// The pixel centres of the band inside an unclipped triangle's bounding box, or `None` when
-/// there are none: the cheap test that skips the many triangles of a dense mesh that cover no
-/// pixel, before any setup.
+/// The pixel centres of the band `rows` (`first..end`) of an image `width` pixels wide inside
+/// an unclipped triangle's bounding box, or `None` when there are none: the cheap test that
+/// skips the many triangles of a dense mesh that cover no pixel, before any setup.
 #[inline]
-fn centre_box(screen: &[[i32; 2]; 3], band: &Range<i64>, width: i64) -> Option<PixelBox> {
+fn centre_box(
+    screen: &[[i32; 2]; 3],
+    (first_row, end_row): (i32, i32),
+    width: i32,
+) -> Option<PixelBox> {
     let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
     for s in screen {
         for c in 0..2 {
@@ -717,9 +730,10 @@ fn centre_box(screen: &[[i32; 2]; 3], band: &Range<i64>, width: i64) -> Option<P
     }
     // The first centre at or after lo, in pixels: ceil((lo - 1/2) / 1) in Q.12; a centre lies
     // in [lo, hi) along each axis (the fill rule draws none at the far edge), within the band.
-    let first = |v: i32| ((v as i64 - HALF_PIXEL + ONE_PIXEL - 1) >> SUBPIXEL_BITS).max(0);
+    // Screen coordinates are below 2^27 in magnitude: no overflow.
+    let first = |v: i32| ((v + (ONE_PIXEL - 1 - HALF_PIXEL) as i32) >> SUBPIXEL_BITS).max(0);
     let cols = first(lo[0])..first(hi[0]).min(width);
-    let rows = first(lo[1]).max(band.start)..first(hi[1]).min(band.end);
+    let rows = first(lo[1]).max(first_row)..first(hi[1]).min(end_row);
     (cols.start < cols.end && rows.start < rows.end).then_some(PixelBox { cols, rows })
 }
 
@@ -762,7 +776,7 @@ impl<const N: usize, C: PixelColor + From<Rgb888>, F: Fragment<N>> Sink<N> for S
     fn hidden(&self, area: &PixelBox, key: u32) -> bool {
         let t = &self.target;
         area.rows.clone().all(|j| {
-            let row = (j - t.rows.start) as usize * t.width;
+            let row = (j as i64 - t.rows.start) as usize * t.width;
             t.depth[row + area.cols.start as usize..row + area.cols.end as usize]
                 .iter()
                 .all(|&d| d >= key)
@@ -858,8 +872,8 @@ pub(crate) struct Scale {
 #[inline]
 fn nearly_flat<const K: usize>(
     attrs: &[[i32; K]],
-    d_span: i64,
-    d_min: i64,
+    d_span: i32,
+    d_min: i32,
     slack: [u32; K],
 ) -> bool {
     if slack.iter().all(|&s| s == 0) {
@@ -1012,7 +1026,7 @@ mod tests {
             let range = 1i64 << (next() % 17);
             let attrs = [0; 3].map(|_| [(next() as i64).rem_euclid(range) as i32]);
             let (lo, hi) = (*d.iter().min().unwrap(), *d.iter().max().unwrap());
-            if !nearly_flat(&attrs, hi - lo, lo, [slack]) {
+            if !nearly_flat(&attrs, (hi - lo) as i32, lo as i32, [slack]) {
                 continue;
             }
             flat += 1;
