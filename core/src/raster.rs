@@ -38,7 +38,8 @@ pub(crate) struct RasterVertex<const N: usize> {
 /// pixel that holds the first vertex.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Planes<const N: usize> {
-    pub origin: (i64, i64),
+    /// A pixel index pair, below 2^16 in magnitude (the guard band).
+    pub origin: (i32, i32),
     pub base: [i64; N],
     pub step_x: [i64; N],
     pub step_y: [i64; N],
@@ -47,14 +48,14 @@ pub(crate) struct Planes<const N: usize> {
 impl<const N: usize> Planes<N> {
     /// The accumulators at the centre of pixel `(i, j)`.
     #[inline]
-    pub fn at(&self, i: i64, j: i64) -> [i64; N] {
+    pub fn at(&self, i: i32, j: i32) -> [i64; N] {
+        // Pixel indices below 2^16 in magnitude (the guard band): no overflow.
         let (di, dj) = (i - self.origin.0, j - self.origin.1);
         let mut acc = [0; N];
         for k in 0..N {
-            // |di|, |dj| below 2^16 (the guard band), so they fit i32.
             acc[k] = self.base[k]
-                .wrapping_add(mul_i64_i32(self.step_x[k], di as i32))
-                .wrapping_add(mul_i64_i32(self.step_y[k], dj as i32));
+                .wrapping_add(mul_i64_i32(self.step_x[k], di))
+                .wrapping_add(mul_i64_i32(self.step_y[k], dj));
         }
         acc
     }
@@ -141,8 +142,11 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let w = w.map(|c| (c >> t) as i32);
     // The origin: the pixel holding vertex 0; (ox, oy) is that vertex's offset from the pixel's
     // centre, in [-1/2, 1/2) pixel (Q.12).
-    let origin = (x0 >> SUBPIXEL_BITS, y0 >> SUBPIXEL_BITS);
-    let (ox, oy) = (x0 - (origin.0 * ONE + HALF), y0 - (origin.1 * ONE + HALF));
+    let origin = (v[0].x >> SUBPIXEL_BITS, v[0].y >> SUBPIXEL_BITS);
+    let (ox, oy) = (
+        x0 - (origin.0 as i64 * ONE + HALF),
+        y0 - (origin.1 as i64 * ONE + HALF),
+    );
     let mut p = Planes {
         origin,
         base: [0; N],
@@ -513,7 +517,7 @@ mod tests {
                 let (j, i0, i1) = (j as i64, i0 as i64, i1 as i64);
                 for i in i0..i1 {
                     let (px, py) = ((i * ONE + HALF) as i128, (j * ONE + HALF) as i128);
-                    let acc = p.at(i, j);
+                    let acc = p.at(i as i32, j as i32);
                     for k in 0..2 {
                         let v0k = vals[0][k] as i128;
                         let (dv1, dv2) = (vals[1][k] as i128 - v0k, vals[2][k] as i128 - v0k);
@@ -523,7 +527,8 @@ mod tests {
                         let exact = v0k as f64 + num as f64 / det as f64;
                         let got = acc[k] as f64 / (1u64 << PLANE_FRACTION) as f64;
                         let dmax = dv1.abs().max(dv2.abs()) as f64;
-                        let steps = (i - p.origin.0).abs() + (j - p.origin.1).abs() + 1;
+                        let steps =
+                            (i - p.origin.0 as i64).abs() + (j - p.origin.1 as i64).abs() + 1;
                         let bound = dmax * (2f64.powi(-21) + 2f64.powi(-30))
                             + steps as f64 * 2f64.powi(-24)
                             + 2f64.powi(-12);

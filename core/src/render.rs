@@ -242,7 +242,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
 
     /// The row groups of `band` (inclusive) for [`next_reaching`]: all of them for a cached
     /// frame.
-    fn band_groups(&self, band: &Range<i64>) -> (u8, u8) {
+    fn band_groups(&self, band: &Range<i32>) -> (u8, u8) {
         match self.vertices {
             Vertices::Cached(_) => (0, ROW_UNKNOWN),
             Vertices::Rows { shift, .. } => (
@@ -323,7 +323,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             colors,
             depth,
             width: w,
-            rows: rows.start as i64..rows.end as i64,
+            // Rows below 2^13 (`MAX_IMAGE_DIM`): i32.
+            rows: rows.start as i32..rows.end as i32,
         };
         let band = target.rows.clone();
         let rays = self.projection.rays();
@@ -379,13 +380,13 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             });
         }
         hits.fill(0);
-        let first = rows.start as i64;
+        let first = rows.start as i32;
         let mut sink = Coverage {
             hits,
             width: w,
             first,
         };
-        self.draw::<3, 4, _>(first..rows.end as i64, GouraudAttrs, &mut sink, &mut []);
+        self.draw::<3, 4, _>(first..rows.end as i32, GouraudAttrs, &mut sink, &mut []);
         Ok(())
     }
 
@@ -395,7 +396,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     /// times the perspective weight) and their scale.
     fn draw<const K: usize, const N: usize, A: Attributes<K>>(
         &self,
-        band: Range<i64>,
+        band: Range<i32>,
         attrs: A,
         sink: &mut impl Sink<N>,
         cache: &mut [VertexSlot],
@@ -405,8 +406,6 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mesh = &self.scene.mesh;
         let triangles = mesh.triangles();
         let groups = self.band_groups(&band);
-        // Rows and columns are below 2^16 (the projection's limits): i32.
-        let band32 = (band.start as i32, band.end as i32);
         let mut n = 0;
         while n < triangles.len() {
             if let Vertices::Rows { rows, .. } = self.vertices {
@@ -438,7 +437,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             if clipped == 0 {
                 // The common case: no clipping, screen positions and whole depths known.
                 let screen = [pv[0].screen, pv[1].screen, pv[2].screen];
-                let Some(area) = centre_box(&screen, band32, width as i32) else {
+                let Some(area) = centre_box(&screen, (band.start, band.end), width as i32) else {
                     continue;
                 };
                 let mut rv = [0, 1, 2].map(|k| RasterVertex {
@@ -485,7 +484,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         corner: [[i32; K]; 3],
         slack: [u32; K],
         clipped: u8,
-        band: &Range<i64>,
+        band: &Range<i32>,
         sink: &mut impl Sink<N>,
     ) {
         let width = self.width() as i64;
@@ -578,16 +577,14 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     fn fill<const N: usize>(
         &self,
         t: &[RasterVertex<N>; 3],
-        band: &Range<i64>,
+        band: &Range<i32>,
         width: i64,
         scale: Scale,
         sink: &mut impl Sink<N>,
     ) {
         if let Some(planes_t) = planes(t) {
-            // Rows and columns are below 2^16 (the projection's limits): i32.
-            let rows = band.start as i32..band.end as i32;
-            fill_triangle(t, rows, width as i32, |j, i0, i1| {
-                sink.span(&planes_t, j as i64, i0 as i64, i1 as i64, scale)
+            fill_triangle(t, band.clone(), width as i32, |j, i0, i1| {
+                sink.span(&planes_t, j, i0, i1, scale)
             });
         }
     }
@@ -743,7 +740,7 @@ const HALF_PIXEL: i64 = ONE_PIXEL / 2;
 /// Where `draw` sends a triangle's covered runs.
 trait Sink<const N: usize> {
     /// A run of pixels `i0..i1` of row `j`, with the triangle's planes and their scale.
-    fn span(&mut self, planes: &Planes<N>, j: i64, i0: i64, i1: i64, scale: Scale);
+    fn span(&mut self, planes: &Planes<N>, j: i32, i0: i32, i1: i32, scale: Scale);
 
     /// Whether every pixel of `area` already holds a depth key of at least `key`, so that no
     /// fragment with a key up to `key` can pass there and the triangle can be skipped.
@@ -768,7 +765,7 @@ struct Shade<'t, 'b, C, F> {
 
 impl<const N: usize, C: PixelColor + From<Rgb888>, F: Fragment<N>> Sink<N> for Shade<'_, '_, C, F> {
     #[inline]
-    fn span(&mut self, planes: &Planes<N>, j: i64, i0: i64, i1: i64, scale: Scale) {
+    fn span(&mut self, planes: &Planes<N>, j: i32, i0: i32, i1: i32, scale: Scale) {
         self.target.span(planes, j, i0, i1, scale, self.fragment);
     }
 
@@ -776,7 +773,7 @@ impl<const N: usize, C: PixelColor + From<Rgb888>, F: Fragment<N>> Sink<N> for S
     fn hidden(&self, area: &PixelBox, key: u32) -> bool {
         let t = &self.target;
         area.rows.clone().all(|j| {
-            let row = (j as i64 - t.rows.start) as usize * t.width;
+            let row = (j - t.rows.start) as usize * t.width;
             t.depth[row + area.cols.start as usize..row + area.cols.end as usize]
                 .iter()
                 .all(|&d| d >= key)
@@ -788,11 +785,11 @@ impl<const N: usize, C: PixelColor + From<Rgb888>, F: Fragment<N>> Sink<N> for S
 struct Coverage<'h> {
     hits: &'h mut [u8],
     width: usize,
-    first: i64,
+    first: i32,
 }
 
 impl<const N: usize> Sink<N> for Coverage<'_> {
-    fn span(&mut self, _: &Planes<N>, j: i64, i0: i64, i1: i64, _: Scale) {
+    fn span(&mut self, _: &Planes<N>, j: i32, i0: i32, i1: i32, _: Scale) {
         let row = (j - self.first) as usize * self.width;
         for h in &mut self.hits[row + i0 as usize..row + i1 as usize] {
             *h = h.saturating_add(1);
@@ -805,7 +802,7 @@ struct Target<'b, C> {
     colors: &'b mut [C],
     depth: &'b mut [u32],
     width: usize,
-    rows: Range<i64>,
+    rows: Range<i32>,
 }
 
 impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
@@ -814,9 +811,9 @@ impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
     fn span<const N: usize, F: Fragment<N>>(
         &mut self,
         planes: &Planes<N>,
-        j: i64,
-        i0: i64,
-        i1: i64,
+        j: i32,
+        i0: i32,
+        i1: i32,
         scale: Scale,
         fragment: &F,
     ) {
@@ -845,7 +842,7 @@ impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
 trait Fragment<const N: usize> {
     /// State stepped along a span (the view ray for Phong).
     type Ray;
-    fn start(&self, i: i64, j: i64) -> Self::Ray;
+    fn start(&self, i: i32, j: i32) -> Self::Ray;
     fn step(&self, ray: &mut Self::Ray);
     fn shade(&self, acc: &[i64; N], ray: &Self::Ray, scale: Scale) -> [u8; 3];
 }
@@ -900,7 +897,7 @@ struct Gouraud;
 impl Fragment<4> for Gouraud {
     type Ray = ();
     #[inline]
-    fn start(&self, _: i64, _: i64) {}
+    fn start(&self, _: i32, _: i32) {}
     #[inline]
     fn step(&self, _: &mut ()) {}
     #[inline]
@@ -918,7 +915,7 @@ impl Fragment<7> for Phong<'_> {
     /// The view ray `(x/z, y/z)` in Q.28.
     type Ray = [i64; 2];
     #[inline]
-    fn start(&self, i: i64, j: i64) -> [i64; 2] {
+    fn start(&self, i: i32, j: i32) -> [i64; 2] {
         self.rays.at(i, j)
     }
     #[inline]
