@@ -283,11 +283,11 @@ pub(crate) struct Rays {
 impl Rays {
     /// The ray through the centre of pixel `(i, j)`.
     #[inline]
-    pub(crate) fn at(&self, i: i32, j: i32) -> [i64; 2] {
-        // Pixels lie within the guard band: |i|, |j| < 2^16.
+    pub(crate) fn at(&self, i: isize, j: isize) -> [i64; 2] {
+        // Pixels lie within the guard band: |i|, |j| < 2^16 fit i32.
         [
-            self.origin[0] + mul_i64_i32(self.step[0], i),
-            self.origin[1] - mul_i64_i32(self.step[1], j),
+            self.origin[0] + mul_i64_i32(self.step[0], i as i32),
+            self.origin[1] - mul_i64_i32(self.step[1], j as i32),
         ]
     }
 

@@ -21,6 +21,11 @@ use crate::fixmath::{
 /// Fraction bits of the plane accumulators.
 pub(crate) const PLANE_FRACTION: u32 = 24;
 
+/// A pixel index (a row or a column), below 2^16 in magnitude (the guard band), in the machine's
+/// word: `i32` on a Cortex-M, `i64` on a desktop, so that it takes one register and indexes a
+/// buffer with no conversion on either.
+pub(crate) type Pixel = isize;
+
 /// One pixel in screen units (Q.12).
 pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 const HALF: i64 = ONE / 2;
@@ -39,7 +44,7 @@ pub(crate) struct RasterVertex<const N: usize> {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Planes<const N: usize> {
     /// A pixel index pair, below 2^16 in magnitude (the guard band).
-    pub origin: (i32, i32),
+    pub origin: (Pixel, Pixel),
     pub base: [i64; N],
     pub step_x: [i64; N],
     pub step_y: [i64; N],
@@ -48,9 +53,9 @@ pub(crate) struct Planes<const N: usize> {
 impl<const N: usize> Planes<N> {
     /// The accumulators at the centre of pixel `(i, j)`.
     #[inline]
-    pub fn at(&self, i: i32, j: i32) -> [i64; N] {
-        // Pixel indices below 2^16 in magnitude (the guard band): no overflow.
-        let (di, dj) = (i - self.origin.0, j - self.origin.1);
+    pub fn at(&self, i: Pixel, j: Pixel) -> [i64; N] {
+        // Pixel indices below 2^16 in magnitude (the guard band): the differences fit i32.
+        let (di, dj) = ((i - self.origin.0) as i32, (j - self.origin.1) as i32);
         let mut acc = [0; N];
         for k in 0..N {
             acc[k] = self.base[k]
@@ -142,7 +147,10 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let w = w.map(|c| (c >> t) as i32);
     // The origin: the pixel holding vertex 0; (ox, oy) is that vertex's offset from the pixel's
     // centre, in [-1/2, 1/2) pixel (Q.12).
-    let origin = (v[0].x >> SUBPIXEL_BITS, v[0].y >> SUBPIXEL_BITS);
+    let origin = (
+        (v[0].x >> SUBPIXEL_BITS) as Pixel,
+        (v[0].y >> SUBPIXEL_BITS) as Pixel,
+    );
     let (ox, oy) = (
         x0 - (origin.0 as i64 * ONE + HALF),
         y0 - (origin.1 as i64 * ONE + HALF),
@@ -208,21 +216,20 @@ fn sliver_steps(a: i64, b: i64, r: i64, e: i32, (ox, oy): (i64, i64)) -> (i64, i
 }
 
 /// An edge crossing stepped row by row: `first` is the first pixel whose centre is at or right
-/// of the edge on the current row. Pixel indices fit `i32` (the guard band keeps them below
-/// 2^16), remainders need `i64`.
+/// of the edge on the current row. Remainders need `i64`.
 struct Edge {
-    first: i32,
+    first: Pixel,
     /// `first * den - num`, in [0, den).
     rem: i64,
     den: i64,
-    step_q: i32,
+    step_q: Pixel,
     step_r: i64,
 }
 
 impl Edge {
     /// The edge from `(xa, ya)` to `(xb, yb)` (Q.12, below 2^27 in magnitude), `ya < yb`, at row
     /// `j` (with `ya <= j + 1/2 < yb`: the rows walked).
-    fn new(xa: i32, ya: i32, xb: i32, yb: i32, j: i32) -> Edge {
+    fn new(xa: i32, ya: i32, xb: i32, yb: i32, j: Pixel) -> Edge {
         let dy = yb - ya; // (0, 2^28)
         let dx = xb - xa; // |dx| < 2^28
         let den = ONE * dy as i64; // < 2^40
@@ -235,7 +242,7 @@ impl Edge {
         // first den - num = f_r den - num_r for the part f_r = first - k.
         let k = xa >> SUBPIXEL_BITS;
         let xr = xa - (k << SUBPIXEL_BITS);
-        let dyc = (j << SUBPIXEL_BITS) + HALF as i32 - ya; // [0, dy)
+        let dyc = ((j as i32) << SUBPIXEL_BITS) + HALF as i32 - ya; // [0, dy)
         let xh = xr - HALF as i32; // [-2^11, 2^11)
         let (f_r, num_r) = if dy < 1 << 15 && dx.unsigned_abs() < 1 << 15 {
             // A short edge (under 8 pixels each way): |num_r| <= 2^11 dy + dy |dx| < 2^31, so
@@ -255,11 +262,11 @@ impl Edge {
         // dx mod dy (below 2^28, so the remainder step is below 2^40).
         let step_q = dx.div_euclid(dy);
         Edge {
-            first: k + f_r,
+            first: (k + f_r) as Pixel,
             // |f_r| < 2^17 (the guard band) and den < 2^40: below 2^57.
             rem: mul_i64_i32(den, f_r) - num_r,
             den,
-            step_q,
+            step_q: step_q as Pixel,
             step_r: ONE * (dx - step_q * dy) as i64,
         }
     }
@@ -277,8 +284,8 @@ impl Edge {
 
 /// First row whose centre is at or below `y` (Q.12, below 2^27 in magnitude).
 #[inline]
-fn first_row(y: i32) -> i32 {
-    ceil_div_one(y - HALF as i32)
+fn first_row(y: i32) -> Pixel {
+    ceil_div_one(y - HALF as i32) as Pixel
 }
 
 /// `ceil(a / ONE)`, by a shift (ONE is a power of two; `a` below 2^30 in magnitude).
@@ -291,9 +298,9 @@ fn ceil_div_one(a: i32) -> i32 {
 /// covered pixels `i0..i1`, clipped to `0..width`. Zero-area triangles draw nothing.
 pub(crate) fn fill_triangle<const N: usize>(
     v: &[RasterVertex<N>; 3],
-    rows: core::ops::Range<i32>,
-    width: i32,
-    mut span: impl FnMut(i32, i32, i32),
+    rows: core::ops::Range<Pixel>,
+    width: Pixel,
+    mut span: impl FnMut(Pixel, Pixel, Pixel),
 ) {
     // The corners by y, ties in index order (a stable three-element insertion sort).
     let mut p = [0usize, 1, 2];
@@ -378,8 +385,8 @@ pub fn triangle_spans(
         values: [0i32; 0],
     });
     // Covered pixels lie within 2^15 of the origin (the corners' range): clamping the rows and
-    // the width to 2^20 changes nothing and keeps them in i32.
-    let c = |a: i64| a.clamp(-(1 << 20), 1 << 20) as i32;
+    // the width to 2^20 changes nothing and keeps them in a `Pixel`.
+    let c = |a: i64| a.clamp(-(1 << 20), 1 << 20) as Pixel;
     let mut span = span;
     fill_triangle(&v, c(rows.start)..c(rows.end), c(width), |j, i0, i1| {
         span(j as i64, i0 as i64, i1 as i64)
@@ -406,7 +413,7 @@ mod tests {
     fn hits(w: usize, h: usize, tris: &[[RasterVertex<1>; 3]]) -> Vec<u8> {
         let mut buf = vec![0u8; w * h];
         for t in tris {
-            fill_triangle(t, 0..h as i32, w as i32, |j, i0, i1| {
+            fill_triangle(t, 0..h as Pixel, w as Pixel, |j, i0, i1| {
                 for i in i0..i1 {
                     buf[j as usize * w + i as usize] += 1;
                 }
@@ -513,11 +520,11 @@ mod tests {
             let (dx2, dy2) = ((pos[2][0] - v0[0]) as i128, (pos[2][1] - v0[1]) as i128);
             let extent = [dx1, dy1, dx2, dy2].iter().map(|c| c.abs()).max().unwrap();
             slivers += ((extent + ONE as i128) * extent > det.abs() << ASPECT_BITS) as u64;
-            fill_triangle(&t, 0..h as i32, w as i32, |j, i0, i1| {
+            fill_triangle(&t, 0..h as Pixel, w as Pixel, |j, i0, i1| {
                 let (j, i0, i1) = (j as i64, i0 as i64, i1 as i64);
                 for i in i0..i1 {
                     let (px, py) = ((i * ONE + HALF) as i128, (j * ONE + HALF) as i128);
-                    let acc = p.at(i as i32, j as i32);
+                    let acc = p.at(i as Pixel, j as Pixel);
                     for k in 0..2 {
                         let v0k = vals[0][k] as i128;
                         let (dv1, dv2) = (vals[1][k] as i128 - v0k, vals[2][k] as i128 - v0k);

@@ -6,7 +6,9 @@ use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
 use crate::fixmath::{bit_length, div_u64_u32, mul_u32_wide, mul_wide, shl_u64, shr_i64};
 use crate::fragment;
 use crate::light::LightModel;
-use crate::raster::{fill_triangle, planes, signed_area, Planes, RasterVertex, PLANE_FRACTION};
+use crate::raster::{
+    fill_triangle, planes, signed_area, Pixel, Planes, RasterVertex, PLANE_FRACTION,
+};
 use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
     MAX_LIGHT_COORD,
@@ -242,7 +244,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
 
     /// The row groups of `band` (inclusive) for [`next_reaching`]: all of them for a cached
     /// frame.
-    fn band_groups(&self, band: &Range<i32>) -> (u8, u8) {
+    fn band_groups(&self, band: &Range<Pixel>) -> (u8, u8) {
         match self.vertices {
             Vertices::Cached(_) => (0, ROW_UNKNOWN),
             Vertices::Rows { shift, .. } => (
@@ -323,8 +325,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             colors,
             depth,
             width: w,
-            // Rows below 2^13 (`MAX_IMAGE_DIM`): i32.
-            rows: rows.start as i32..rows.end as i32,
+            rows: rows.start as Pixel..rows.end as Pixel,
         };
         let band = target.rows.clone();
         let rays = self.projection.rays();
@@ -380,13 +381,13 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             });
         }
         hits.fill(0);
-        let first = rows.start as i32;
+        let first = rows.start as Pixel;
         let mut sink = Coverage {
             hits,
             width: w,
             first,
         };
-        self.draw::<3, 4, _>(first..rows.end as i32, GouraudAttrs, &mut sink, &mut []);
+        self.draw::<3, 4, _>(first..rows.end as Pixel, GouraudAttrs, &mut sink, &mut []);
         Ok(())
     }
 
@@ -396,7 +397,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     /// times the perspective weight) and their scale.
     fn draw<const K: usize, const N: usize, A: Attributes<K>>(
         &self,
-        band: Range<i32>,
+        band: Range<Pixel>,
         attrs: A,
         sink: &mut impl Sink<N>,
         cache: &mut [VertexSlot],
@@ -437,7 +438,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             if clipped == 0 {
                 // The common case: no clipping, screen positions and whole depths known.
                 let screen = [pv[0].screen, pv[1].screen, pv[2].screen];
-                let Some(area) = centre_box(&screen, (band.start, band.end), width as i32) else {
+                let Some(area) = centre_box(&screen, (band.start, band.end), width as Pixel) else {
                     continue;
                 };
                 let mut rv = [0, 1, 2].map(|k| RasterVertex {
@@ -484,7 +485,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         corner: [[i32; K]; 3],
         slack: [u32; K],
         clipped: u8,
-        band: &Range<i32>,
+        band: &Range<Pixel>,
         sink: &mut impl Sink<N>,
     ) {
         let width = self.width() as i64;
@@ -577,13 +578,13 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     fn fill<const N: usize>(
         &self,
         t: &[RasterVertex<N>; 3],
-        band: &Range<i32>,
+        band: &Range<Pixel>,
         width: i64,
         scale: Scale,
         sink: &mut impl Sink<N>,
     ) {
         if let Some(planes_t) = planes(t) {
-            fill_triangle(t, band.clone(), width as i32, |j, i0, i1| {
+            fill_triangle(t, band.clone(), width as Pixel, |j, i0, i1| {
                 sink.span(&planes_t, j, i0, i1, scale)
             });
         }
@@ -693,12 +694,11 @@ fn next_reaching<I: VertexIndex>(
 }
 
 /// The pixel centres of a band that an unclipped triangle's bounding box holds: columns
-/// `cols` and rows `rows` (half-open, non-empty; pixel indices below 2^16, so `i32`, which a
-/// 32-bit target handles in one register).
+/// `cols` and rows `rows` (half-open, non-empty).
 #[derive(Clone, Debug)]
 struct PixelBox {
-    cols: Range<i32>,
-    rows: Range<i32>,
+    cols: Range<Pixel>,
+    rows: Range<Pixel>,
 }
 
 impl PixelBox {
@@ -715,8 +715,8 @@ impl PixelBox {
 #[inline]
 fn centre_box(
     screen: &[[i32; 2]; 3],
-    (first_row, end_row): (i32, i32),
-    width: i32,
+    (first_row, end_row): (Pixel, Pixel),
+    width: Pixel,
 ) -> Option<PixelBox> {
     let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
     for s in screen {
@@ -728,7 +728,8 @@ fn centre_box(
     // The first centre at or after lo, in pixels: ceil((lo - 1/2) / 1) in Q.12; a centre lies
     // in [lo, hi) along each axis (the fill rule draws none at the far edge), within the band.
     // Screen coordinates are below 2^27 in magnitude: no overflow.
-    let first = |v: i32| ((v + (ONE_PIXEL - 1 - HALF_PIXEL) as i32) >> SUBPIXEL_BITS).max(0);
+    let first =
+        |v: i32| (((v + (ONE_PIXEL - 1 - HALF_PIXEL) as i32) >> SUBPIXEL_BITS).max(0)) as Pixel;
     let cols = first(lo[0])..first(hi[0]).min(width);
     let rows = first(lo[1]).max(first_row)..first(hi[1]).min(end_row);
     (cols.start < cols.end && rows.start < rows.end).then_some(PixelBox { cols, rows })
@@ -740,7 +741,7 @@ const HALF_PIXEL: i64 = ONE_PIXEL / 2;
 /// Where `draw` sends a triangle's covered runs.
 trait Sink<const N: usize> {
     /// A run of pixels `i0..i1` of row `j`, with the triangle's planes and their scale.
-    fn span(&mut self, planes: &Planes<N>, j: i32, i0: i32, i1: i32, scale: Scale);
+    fn span(&mut self, planes: &Planes<N>, j: Pixel, i0: Pixel, i1: Pixel, scale: Scale);
 
     /// Whether every pixel of `area` already holds a depth key of at least `key`, so that no
     /// fragment with a key up to `key` can pass there and the triangle can be skipped.
@@ -765,7 +766,7 @@ struct Shade<'t, 'b, C, F> {
 
 impl<const N: usize, C: PixelColor + From<Rgb888>, F: Fragment<N>> Sink<N> for Shade<'_, '_, C, F> {
     #[inline]
-    fn span(&mut self, planes: &Planes<N>, j: i32, i0: i32, i1: i32, scale: Scale) {
+    fn span(&mut self, planes: &Planes<N>, j: Pixel, i0: Pixel, i1: Pixel, scale: Scale) {
         self.target.span(planes, j, i0, i1, scale, self.fragment);
     }
 
@@ -785,11 +786,11 @@ impl<const N: usize, C: PixelColor + From<Rgb888>, F: Fragment<N>> Sink<N> for S
 struct Coverage<'h> {
     hits: &'h mut [u8],
     width: usize,
-    first: i32,
+    first: Pixel,
 }
 
 impl<const N: usize> Sink<N> for Coverage<'_> {
-    fn span(&mut self, _: &Planes<N>, j: i32, i0: i32, i1: i32, _: Scale) {
+    fn span(&mut self, _: &Planes<N>, j: Pixel, i0: Pixel, i1: Pixel, _: Scale) {
         let row = (j - self.first) as usize * self.width;
         for h in &mut self.hits[row + i0 as usize..row + i1 as usize] {
             *h = h.saturating_add(1);
@@ -802,7 +803,7 @@ struct Target<'b, C> {
     colors: &'b mut [C],
     depth: &'b mut [u32],
     width: usize,
-    rows: Range<i32>,
+    rows: Range<Pixel>,
 }
 
 impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
@@ -811,9 +812,9 @@ impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
     fn span<const N: usize, F: Fragment<N>>(
         &mut self,
         planes: &Planes<N>,
-        j: i32,
-        i0: i32,
-        i1: i32,
+        j: Pixel,
+        i0: Pixel,
+        i1: Pixel,
         scale: Scale,
         fragment: &F,
     ) {
@@ -842,7 +843,7 @@ impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
 trait Fragment<const N: usize> {
     /// State stepped along a span (the view ray for Phong).
     type Ray;
-    fn start(&self, i: i32, j: i32) -> Self::Ray;
+    fn start(&self, i: Pixel, j: Pixel) -> Self::Ray;
     fn step(&self, ray: &mut Self::Ray);
     fn shade(&self, acc: &[i64; N], ray: &Self::Ray, scale: Scale) -> [u8; 3];
 }
@@ -897,7 +898,7 @@ struct Gouraud;
 impl Fragment<4> for Gouraud {
     type Ray = ();
     #[inline]
-    fn start(&self, _: i32, _: i32) {}
+    fn start(&self, _: Pixel, _: Pixel) {}
     #[inline]
     fn step(&self, _: &mut ()) {}
     #[inline]
@@ -915,7 +916,7 @@ impl Fragment<7> for Phong<'_> {
     /// The view ray `(x/z, y/z)` in Q.28.
     type Ray = [i64; 2];
     #[inline]
-    fn start(&self, i: i32, j: i32) -> [i64; 2] {
+    fn start(&self, i: Pixel, j: Pixel) -> [i64; 2] {
         self.rays.at(i, j)
     }
     #[inline]
