@@ -107,19 +107,18 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     if det == 0 {
         return None;
     }
-    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
-    let (dx1, dy1) = (v[1].x as i64 - x0, v[1].y as i64 - y0);
-    let (dx2, dy2) = (v[2].x as i64 - x0, v[2].y as i64 - y0);
+    // Coordinate differences below 2^28: i32.
+    let (x0, y0) = (v[0].x, v[0].y);
+    let (dx1, dy1) = (v[1].x - x0, v[1].y - y0);
+    let (dx2, dy2) = (v[2].x - x0, v[2].y - y0);
     let d = det.unsigned_abs();
     // |det| = m 2^e with m in [2^31, 2^32) (e may be negative); 1/|det| = r 2^-(63 + e).
     let e = bit_length(d) as i32 - 32;
     let m = if e >= 0 { d >> e } else { d << -e } as u32;
     let r = div_u64_u32(u64::MAX >> 1, m) as i64; // (2^31, 2^32)
-                                                  // With det's sign (a negation, not a 64-bit product).
-    let signed = |c: i64| if det < 0 { -c } else { c };
-    // A step in Q.24 per pixel is the gradient times 2^(12 + 24): for a product `p` of a plane's
-    // numerator and `r` (shifted down by t), p 2^(t + 36 - 63 - e). Huge gradients are kept
-    // modulo 2^64 (see the module).
+                                                  // A step in Q.24 per pixel is the gradient times 2^(12 + 24): for a product `p` of a plane's
+                                                  // numerator and `r` (shifted down by t), p 2^(t + 36 - 63 - e). Huge gradients are kept
+                                                  // modulo 2^64 (see the module).
     let sh = 27 + e; // >= -4
     let scale = |sum: i64, t: u32| -> i64 {
         let sh = sh - t as i32;
@@ -131,30 +130,28 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
             0 // a multiple of 2^64
         }
     };
-    // The extent below 2^28: 32-bit arithmetic.
     let extent = [dx1, dy1, dx2, dy2]
-        .map(|c| (c as i32).unsigned_abs())
+        .map(|c| c.unsigned_abs())
         .into_iter()
         .max()
         .unwrap_or(0);
     // Both sides below 2^63: (2^28 + 2^12) 2^28 and 2^57 2^6.
     let thin = mul_u32_wide(extent + ONE as u32, extent) > d << ASPECT_BITS;
     // Weights times 2^(63 + e): coordinate differences (below 2^28) times r, below 2^60, with
-    // det's sign; then shifted alike by t so the largest is below 2^30 and each fits i32.
-    let w = [dy2, -dy1, -dx2, dx1].map(|c| mul_i64_i32(r, signed(c) as i32));
+    // det's sign (a negation, not a product); then shifted alike by t so the largest is below
+    // 2^30 and each fits i32.
+    let w = [dy2, -dy1, -dx2, dx1].map(|c| mul_i64_i32(r, if det < 0 { -c } else { c }));
     let big = w.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
     let t = bit_length(big).saturating_sub(30);
     let w = w.map(|c| (c >> t) as i32);
     // The origin: the pixel holding vertex 0; (ox, oy) is that vertex's offset from the pixel's
     // centre, in [-1/2, 1/2) pixel (Q.12).
     let origin = (
-        (v[0].x >> SUBPIXEL_BITS) as Pixel,
-        (v[0].y >> SUBPIXEL_BITS) as Pixel,
+        (x0 >> SUBPIXEL_BITS) as Pixel,
+        (y0 >> SUBPIXEL_BITS) as Pixel,
     );
-    let (ox, oy) = (
-        x0 - (origin.0 as i64 * ONE + HALF),
-        y0 - (origin.1 as i64 * ONE + HALF),
-    );
+    let centre = |c: i32| c - ((c >> SUBPIXEL_BITS) << SUBPIXEL_BITS) - HALF as i32;
+    let (ox, oy) = (centre(x0), centre(y0));
     let mut p = Planes {
         origin,
         base: [0; N],
@@ -168,13 +165,12 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         // The steps, and the offset from vertex 0 to the origin's centre, -(ox, oy) away, in
         // accumulator units: v0 2^F - offset is the base.
         let (sx, sy, offset) = if thin {
-            sliver_steps(
-                signed(dv1 * dy2 - dv2 * dy1),
-                signed(dv2 * dx1 - dv1 * dx2),
-                r,
-                e,
-                (ox, oy),
-            )
+            let (a, b) = (
+                dv1 * dy2 as i64 - dv2 * dy1 as i64,
+                dv2 * dx1 as i64 - dv1 * dx2 as i64,
+            );
+            let signed = |c: i64| if det < 0 { -c } else { c };
+            sliver_steps(signed(a), signed(b), r, e, (ox as i64, oy as i64))
         } else {
             // 64 x 32-bit products, each below 2^62 (dv < 2^32, w < 2^30). A step here is below
             // 2^63 (the gradient is at most 2 max|dv| E / |det| < 2^39 / (E + 1 px) per Q.12
@@ -182,8 +178,8 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
             // 2^12 of the accumulator's 2^-12 of a unit: |sx / 2^12| ox < 2^62 (|ox| < 2^11).
             let sx = scale(mul_i64_i32(dv1, w[0]) + mul_i64_i32(dv2, w[1]), t);
             let sy = scale(mul_i64_i32(dv1, w[2]) + mul_i64_i32(dv2, w[3]), t);
-            let offset = mul_i64_i32(sx >> SUBPIXEL_BITS, ox as i32)
-                + mul_i64_i32(sy >> SUBPIXEL_BITS, oy as i32);
+            let offset =
+                mul_i64_i32(sx >> SUBPIXEL_BITS, ox) + mul_i64_i32(sy >> SUBPIXEL_BITS, oy);
             (sx, sy, offset)
         };
         p.step_x[k] = sx;
