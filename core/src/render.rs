@@ -70,9 +70,10 @@ pub struct Frame<'a, I: VertexIndex> {
 }
 
 impl<'a, I: VertexIndex> Frame<'a, I> {
-    /// Like [`Frame::new`], then sorts the triangles front to back by their nearest corner into
-    /// `order` (one entry per triangle), so that hidden fragments fail the depth test before they
-    /// are shaded. The order is the frame's, shared by every band, so bands still give exactly
+    /// Like [`Frame::new`], then orders the triangles front to back by their nearest corner into
+    /// `order` (one entry per triangle; exact for triangles 32 or more places apart, see
+    /// `core/src/sort.rs`), so that hidden fragments fail the depth test before they are
+    /// shaded. The order is the frame's, shared by every band, so bands still give exactly
     /// the full frame's pixels. Where two triangles give a pixel the same depth key, the one
     /// drawn first keeps it, so the pixels can differ from mesh order at exact ties only.
     pub fn new_sorted(
@@ -101,7 +102,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 .unwrap_or(0);
             *slot = ((z as i64 + (1 << 31)) as u64) << 32 | k as u64;
         }
-        crate::sort::sort_keys(order);
+        crate::sort::order_keys(order);
         frame.order = order;
         Ok(frame)
     }
