@@ -162,7 +162,7 @@ fn band_frame(
     k: usize,
 ) -> Result<u64, fixshade_core::Error> {
     // 4 rows and 32 cache slots (12.2 KB with the row bytes) are what fits the microbit's
-    // 16 KiB next to the render's own stack on the course scene (416 bytes to spare; a scene
+    // 16 KiB next to the render's own stack on the course scene (544 bytes to spare; a scene
     // that needs clipping takes the out-of-line clipper's 2.8 KB more, so 2 rows). Measured on
     // the course scene, 4 rows take 9 % (Phong) and 11 % (Gouraud) fewer instructions than 3.
     const MAX_BAND: usize = 4;
