@@ -203,7 +203,8 @@ impl Projection {
     pub(crate) fn plane_values(&self, c: [i32; 3], near: i32) -> [i64; 5] {
         let z = c[2] as i64;
         let gz = (GUARD_BAND << 16) * z; // < 2^60
-                                         // k below 2^31 fits i32: 32 x 32-bit products.
+
+        // k below 2^31 fits i32: 32 x 32-bit products.
         let (kx, ky) = (
             mul_wide(self.kx as i32, c[0]),
             mul_wide(self.ky as i32, c[1]),

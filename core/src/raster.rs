@@ -116,9 +116,10 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let e = bit_length(d) as i32 - 32;
     let m = if e >= 0 { d >> e } else { d << -e } as u32;
     let r = div_u64_u32(u64::MAX >> 1, m) as i64; // (2^31, 2^32)
-                                                  // A step in Q.24 per pixel is the gradient times 2^(12 + 24): for a product `p` of a plane's
-                                                  // numerator and `r` (shifted down by t), p 2^(t + 36 - 63 - e). Huge gradients are kept
-                                                  // modulo 2^64 (see the module).
+
+    // A step in Q.24 per pixel is the gradient times 2^(12 + 24): for a product `p` of a plane's
+    // numerator and `r` (shifted down by t), p 2^(t + 36 - 63 - e). Huge gradients are kept
+    // modulo 2^64 (see the module).
     let sh = 27 + e; // >= -4
     let scale = |sum: i64, t: u32| -> i64 {
         let sh = sh - t as i32;
@@ -150,7 +151,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         (x0 >> SUBPIXEL_BITS) as Pixel,
         (y0 >> SUBPIXEL_BITS) as Pixel,
     );
-    let centre = |c: i32| c - ((c >> SUBPIXEL_BITS) << SUBPIXEL_BITS) - HALF as i32;
+    let centre = |c: i32| (c & (ONE as i32 - 1)) - HALF as i32;
     let (ox, oy) = (centre(x0), centre(y0));
     let mut p = Planes {
         origin,
@@ -237,7 +238,7 @@ impl Edge {
         // is a multiple of dy, first = k + ceil(ceil(num_r / dy) / 2^12) and the remainder
         // first den - num = f_r den - num_r for the part f_r = first - k.
         let k = xa >> SUBPIXEL_BITS;
-        let xr = xa - (k << SUBPIXEL_BITS);
+        let xr = xa & (ONE as i32 - 1);
         let dyc = ((j as i32) << SUBPIXEL_BITS) + HALF as i32 - ya; // [0, dy)
         let xh = xr - HALF as i32; // [-2^11, 2^11)
         let (f_r, num_r) = if dy < 1 << 15 && dx.unsigned_abs() < 1 << 15 {
@@ -366,7 +367,7 @@ pub fn triangle_spans(
     corners: [[i32; 2]; 3],
     rows: core::ops::Range<i64>,
     width: i64,
-    span: impl FnMut(i64, i64, i64),
+    mut span: impl FnMut(i64, i64, i64),
 ) -> bool {
     if corners
         .iter()
@@ -383,7 +384,6 @@ pub fn triangle_spans(
     // Covered pixels lie within 2^15 of the origin (the corners' range): clamping the rows and
     // the width to 2^20 changes nothing and keeps them in a `Pixel`.
     let c = |a: i64| a.clamp(-(1 << 20), 1 << 20) as Pixel;
-    let mut span = span;
     fill_triangle(&v, c(rows.start)..c(rows.end), c(width), |j, i0, i1| {
         span(j as i64, i0 as i64, i1 as i64)
     });
