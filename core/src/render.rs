@@ -863,11 +863,14 @@ pub(crate) struct Scale {
 /// Whether screen-space affine interpolation of each attribute `k` of `attrs` with a nonzero
 /// `slack[k]` is within `slack[k] / 2` units of the perspective-correct one at every pixel of a
 /// polygon whose depth values span `[d_min, d_min + d_span]`; false when no attribute has a
-/// slack. At a pixel with screen weights `w_i` and `D = sum w_i d_i`, the difference is
-/// `sum w_i (a_i - c) (d_i / D - 1)` for any `c`; with `c` mid-range that is at most
-/// `(R / 2) d_span / d_min`, `R` the attribute's range over the corners. So the test is
-/// `R d_span <= slack d_min` (`R <= 2^17`, `d_span <= 2^30`: at most 2^47; `slack d_min` below
-/// 2^36).
+/// slack. At a pixel with screen weights `w_i` (non-negative, summing to 1) and
+/// `D = sum w_i d_i`, the difference is `sum w_i (a_i - A) (d_i - D) / D` with `A` the affine
+/// value: the covariance of `a` and `d` under the weights, over `D`. By Cauchy-Schwarz and
+/// Popoviciu's bound on a variance (at most a quarter of the range squared), the covariance is
+/// at most `(R / 2) (d_span / 2)`, `R` the attribute's range over the corners; so the
+/// difference is at most `R d_span / (4 d_min)`, reached at an edge's midpoint. The test is
+/// `R d_span <= 2 slack d_min` (`R <= 2^17`, `d_span <= 2^30`: at most 2^47; `2 slack d_min`
+/// below 2^37).
 #[inline]
 fn nearly_flat<const K: usize>(
     attrs: &[[i32; K]],
@@ -888,7 +891,7 @@ fn nearly_flat<const K: usize>(
             hi = hi.max(a[k]);
         }
         let range = (hi as i64 - lo as i64) as u32; // at most 2^17
-        if mul_u32_wide(range, d_span as u32) > mul_u32_wide(slack[k], d_min as u32) {
+        if mul_u32_wide(range, d_span as u32) > mul_u32_wide(slack[k], d_min as u32) << 1 {
             return false;
         }
     }
@@ -963,9 +966,10 @@ trait Attributes<const K: usize> {
 /// Gouraud: the lit colour (Q16, at most 2^16).
 struct GouraudAttrs;
 impl Attributes<3> for GouraudAttrs {
-    /// 2^-13 of full light (Q16): 8 units, a thirty-second of an 8-bit level. (Measured on
-    /// the course scene: 2^-12 raised the diffuse mean error by a third; 2^-13 keeps it.)
-    const AFFINE_SLACK: [u32; 3] = [16; 3];
+    /// 2^-14 of full light (Q16): 4 units, a sixty-fourth of an 8-bit level. (Measured on
+    /// the course scene: 2^-13 raised the diffuse mean error by a quarter, for 1 % fewer
+    /// instructions on the Cortex-M3; 2^-14 keeps it.)
+    const AFFINE_SLACK: [u32; 3] = [8; 3];
     #[inline]
     fn corners<I: VertexIndex>(
         &self,
@@ -983,11 +987,11 @@ impl Attributes<3> for GouraudAttrs {
 /// the eye or a light.
 struct PhongAttrs;
 impl Attributes<6> for PhongAttrs {
-    /// Colours (U4F12) 1 unit, 2^-12. Normals stay weighted: they are normalized at the pixel,
-    /// which divides their error by their interpolated length, and that can be small where
-    /// the corners' normals differ much (measured: 15 levels off at a crease of the course
-    /// scene with 8 units allowed).
-    const AFFINE_SLACK: [u32; 6] = [0, 0, 0, 2, 2, 2];
+    /// Colours (U4F12) half a unit, 2^-13. Normals stay weighted: they are normalized at the
+    /// pixel, which divides their error by their interpolated length, and that can be small
+    /// where the corners' normals differ much (measured: 15 levels off at a crease of the
+    /// course scene with 2 units of Q1.14 allowed).
+    const AFFINE_SLACK: [u32; 6] = [0, 0, 0, 1, 1, 1];
     #[inline]
     fn corners<I: VertexIndex>(
         &self,
@@ -1012,7 +1016,8 @@ mod tests {
 
     /// Where `nearly_flat` lets a triangle take its attributes affinely, affine and
     /// perspective-correct interpolation differ by at most `slack / 2` units at every point
-    /// inside, over random corners, depth spreads from none to wide, and random points.
+    /// inside, over random corners, depth spreads from none to wide, and random points and edge
+    /// midpoints.
     #[test]
     fn nearly_flat_bounds_the_affine_error() {
         let mut next = crate::fixmath::xorshift(0x6a09_e667_f3bc_c909);
@@ -1029,7 +1034,15 @@ mod tests {
                 continue;
             }
             flat += 1;
-            let w = [0; 3].map(|_| (next() % 1000) as f64 + 1.0);
+            // Every fourth point an edge's midpoint, where the difference peaks.
+            let w = match case % 4 {
+                0 => {
+                    let mut w = [1.0; 3];
+                    w[next() as usize % 3] = 0.0;
+                    w
+                }
+                _ => [0; 3].map(|_| (next() % 1000) as f64 + 1.0),
+            };
             let persp = (0..3)
                 .map(|i| w[i] * d[i] as f64 * attrs[i][0] as f64)
                 .sum::<f64>()
