@@ -376,6 +376,58 @@ pub fn div_u64_u32(n: u64, d: u32) -> u64 {
     }
 }
 
+/// Seeds for [`reciprocal_word`]: entry `k` is the top 16 bits of `2^41 / (256 + k + 1/2) - 2^32`,
+/// the reciprocal of the middle of the bucket of normalized divisors whose top nine bits are
+/// `256 + k`. Within 2^-9 (relative) of the reciprocal of every divisor in the bucket.
+const RECIPROCAL_SEED: [u16; 256] = {
+    let mut table = [0u16; 256];
+    let mut k = 0;
+    while k < 256 {
+        // 2^41 / (256 + k + 1/2) = 2^42 / (513 + 2k), in (2^32, 2^33): minus 2^32, below 2^32.
+        let x = (1u64 << 42) / (513 + 2 * k as u64) - (1 << 32);
+        table[k] = (x >> 16) as u16;
+        k += 1;
+    }
+    table
+};
+
+/// The reciprocal `floor((2^64 - 1) / d) - 2^32` (below 2^32) of a normalized divisor `d` (top
+/// bit set), with no division: a table seed within 2^-9, two Newton steps
+/// `x' = x + x (2^64 - d x) / 2^64` (each squares the relative error; the second leaves a few
+/// units of truncation), and exact corrections by the remainder `2^64 - 1 - (2^32 + v) d`, which
+/// must lie in `[0, d)`. Over every normalized divisor (the exhaustive test) at most three
+/// corrections are taken.
+#[inline]
+pub fn reciprocal_word(d: u32) -> u32 {
+    let d = d | 1 << 31; // normalized by contract; a divisor below 2^31 is taken as d + 2^31
+    let mut y = (RECIPROCAL_SEED[((d >> 23) & 0xff) as usize] as u32) << 16;
+    for _ in 0..2 {
+        // e = 2^64 - d (2^32 + y), true value within 2^56 in magnitude (relative error of y below
+        // 2^-8), so its residue modulo 2^64 read as i64 is exact; its top word fits i32.
+        let e = 0u64
+            .wrapping_sub((d as u64) << 32)
+            .wrapping_sub(mul_u32_wide(d, y)) as i64;
+        let eh = (e >> 32) as i32;
+        // y + (2^32 + y) e / 2^64, the product by y from e's top word (|y eh| < 2^57): off by a
+        // unit or two, which the corrections take up.
+        let next = y as i64 + eh as i64 + (mul_i64_i32(y as i64, eh) >> 32);
+        y = next.clamp(0, u32::MAX as i64) as u32;
+    }
+    // The remainder 2^64 - 1 - (2^32 + y) d, exact: within a few d of [0, d).
+    let mut r = u64::MAX
+        .wrapping_sub((d as u64) << 32)
+        .wrapping_sub(mul_u32_wide(d, y)) as i64;
+    while r < 0 {
+        y -= 1;
+        r += d as i64;
+    }
+    while r >= d as i64 {
+        y += 1;
+        r -= d as i64;
+    }
+    y
+}
+
 /// A divisor `d > 0` used for several divisions: on 32-bit targets it keeps `d` normalized
 /// (shifted until its top bit is set) and its reciprocal `v = floor((2^64 - 1) / d) - 2^32`, so
 /// that each quotient below 2^32 costs one widening product and a few corrections instead of a
@@ -426,8 +478,15 @@ impl Divisor {
         let shift = leading_zeros_u32(d);
         let normalized = d << shift;
         // floor((2^64 - 1) / n) - 2^32 = floor(((2^32 - 1 - n) 2^32 + 2^32 - 1) / n), whose
-        // high word 2^32 - 1 - n is below n (n >= 2^31): a quotient below 2^32.
-        let v = div_u64_by_u32_below(!normalized, u32::MAX, normalized);
+        // high word 2^32 - 1 - n is below n (n >= 2^31): a quotient below 2^32. With a divide
+        // instruction the long division is the cheaper (Newton's steps put 0.6 % on the
+        // Cortex-M3's Gouraud frame); without one (ARMv6-M), Newton's steps are (3.4 % off the
+        // M0's Phong frame).
+        let v = if cfg!(armv6m) {
+            reciprocal_word(normalized)
+        } else {
+            div_u64_by_u32_below(!normalized, u32::MAX, normalized)
+        };
         Some(Divisor {
             d,
             normalized,
@@ -932,6 +991,36 @@ mod tests {
 
     /// Division by a reciprocal against the native division: every divisor class, dividends
     /// whose quotients are just below and above 2^32, and exact multiples (the corrections).
+    #[test]
+    fn reciprocal_word_is_exact() {
+        // Every 1021st normalized divisor, both ends, and each seed bucket's ends.
+        let ds = (0..1u32 << 31)
+            .step_by(1021)
+            .map(|k| (1 << 31) | k)
+            .chain([1 << 31, u32::MAX])
+            .chain((0..256u32).flat_map(|k| {
+                let lo = (256 + k) << 23;
+                [lo, lo.wrapping_sub(1).max(1 << 31), lo + 1]
+            }));
+        for d in ds {
+            let v = (u64::MAX / d as u64 - (1 << 32)) as u32;
+            assert_eq!(reciprocal_word(d), v, "d = {d:#x}");
+            // The half-range reciprocal the planes take from it (see `raster::planes`).
+            assert_eq!((1 << 32 | v as u64) >> 1, (u64::MAX >> 1) / d as u64);
+        }
+    }
+
+    /// All 2^31 normalized divisors (about a minute in a release build):
+    /// `cargo test --release -p fixshade-core reciprocal_word_every -- --ignored`.
+    #[test]
+    #[ignore]
+    fn reciprocal_word_every_divisor() {
+        for d in (1u32 << 31)..=u32::MAX {
+            let v = (u64::MAX / d as u64 - (1 << 32)) as u32;
+            assert_eq!(reciprocal_word(d), v, "d = {d:#x}");
+        }
+    }
+
     #[test]
     fn divisor_divides_exactly() {
         let mut next = xorshift(0x3c6e_f372_fe94_f82b);

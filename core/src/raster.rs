@@ -15,7 +15,8 @@
 
 use crate::camera::SUBPIXEL_BITS;
 use crate::fixmath::{
-    bit_length, ceil_div, div_u64_u32, mul_i64_i32, mul_u32_wide, mul_wide, shr_i64,
+    bit_length, ceil_div, div_u64_u32, mul_i64_i32, mul_u32_wide, mul_wide, reciprocal_word,
+    shr_i64,
 };
 
 /// Fraction bits of the plane accumulators.
@@ -115,7 +116,14 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     // |det| = m 2^e with m in [2^31, 2^32) (e may be negative); 1/|det| = r 2^-(63 + e).
     let e = bit_length(d) as i32 - 32;
     let m = if e >= 0 { d >> e } else { d << -e } as u32;
-    let r = div_u64_u32(u64::MAX >> 1, m) as i64; // (2^31, 2^32)
+    // r = floor((2^63 - 1) / m), in (2^31, 2^32). Without a divide instruction (ARMv6-M) it is
+    // half of m's word reciprocal, floor((2^64 - 1) / m) (no multiple of m lies in
+    // (2^63 - 1, 2^63 - 1/2], so halving the dividend's floor changes nothing).
+    let r = if cfg!(armv6m) {
+        ((1 << 32 | reciprocal_word(m) as u64) >> 1) as i64
+    } else {
+        div_u64_u32(u64::MAX >> 1, m) as i64
+    };
 
     // A step in Q.24 per pixel is the gradient times 2^(12 + 24): for a product `p` of a plane's
     // numerator and `r` (shifted down by t), p 2^(t + 36 - 63 - e). Huge gradients are kept
