@@ -17,7 +17,8 @@ pub fn bake(
     source: &str,
     precision: fixshade_core::Precision,
 ) -> Result<String, SceneError> {
-    let s = CoreScene::from_desc(desc)?;
+    let mut s = CoreScene::from_desc(desc)?;
+    s.order_front_to_back()?;
     let small = s.positions.len() <= 1 << 16;
     let index = if small { "u16" } else { "u32" };
     let mut o = String::new();

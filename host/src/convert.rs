@@ -145,6 +145,36 @@ impl CoreScene {
             background: self.background,
         })
     }
+
+    /// Puts the triangles in the core's front-to-back drawing order for this scene's camera
+    /// (the order [`Frame::new_sorted`] draws in). A frame that cannot hold that order (a
+    /// streaming frame on small RAM draws in mesh order) then draws near surfaces first, so
+    /// more hidden triangles are skipped and fewer fragments are shaded and then overwritten.
+    /// The pixels are those of the mesh drawn in the sorted order; other cameras still render
+    /// correctly, only with less benefit.
+    pub fn order_front_to_back(&mut self) -> Result<(), SceneError> {
+        let order = {
+            let scene = self.scene()?;
+            let mut scratch = vec![ProjectedVertex::default(); self.positions.len()];
+            let mut order = vec![0u64; self.triangles.len()];
+            Frame::new_sorted(
+                &scene,
+                Options::default(),
+                self.width,
+                self.height,
+                &mut scratch,
+                &mut order,
+            )
+            .map_err(|e| SceneError(format!("drawing order: {e}")))?;
+            order
+        };
+        // The keys' low halves are triangle indices (below the count).
+        self.triangles = order
+            .iter()
+            .map(|key| self.triangles[(key & 0xffff_ffff) as usize])
+            .collect();
+        Ok(())
+    }
 }
 
 /// A coordinate on the grid `2^e`, rounded and clamped to ±`MAX_COORD`.

@@ -58,7 +58,9 @@ fn fnv(pixels: &[Rgb565]) -> u64 {
 /// The host core's hash of the scene at `size`, drawn as the firmware draws it: front to back
 /// for full frames (Cortex-M3), mesh order for streamed bands (Cortex-M0).
 fn host_hash(desc: &fixshade::SceneDesc, shading: Shading, sorted: bool) -> u64 {
-    let core = fixshade::CoreScene::from_desc(desc).unwrap();
+    // The scene as `bake` writes it: triangles in the drawing order for its camera.
+    let mut core = fixshade::CoreScene::from_desc(desc).unwrap();
+    core.order_front_to_back().unwrap();
     let s = core.scene().unwrap();
     let o = Options {
         shading,
