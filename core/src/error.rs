@@ -72,6 +72,12 @@ pub enum Error {
         /// Image height.
         height: usize,
     },
+    /// Row bytes given to [`Frame::new_streaming_baked`](crate::Frame::new_streaming_baked)
+    /// are not those of this scene, camera and image size.
+    StaleRows {
+        /// The first vertex whose byte differs.
+        vertex: usize,
+    },
 }
 
 /// Names a buffer in [`Error::BufferSize`].
@@ -155,6 +161,10 @@ impl fmt::Display for Error {
             Error::BadBand { first, end, height } => write!(
                 f,
                 "rows {first}..{end} are not a non-empty range within the image height {height}"
+            ),
+            Error::StaleRows { vertex } => write!(
+                f,
+                "the row byte of vertex {vertex} is not this scene's, camera's and image size's (bake them again)"
             ),
         }
     }

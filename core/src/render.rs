@@ -56,6 +56,16 @@ enum Vertices<'a> {
 /// Row-group byte of a vertex that needs clipping (or lies beyond the last group).
 const ROW_UNKNOWN: u8 = 255;
 
+/// The row groups of an image `height` rows tall: groups of 2^shift rows, so that every group
+/// fits 0..=254.
+fn row_shift(height: usize) -> u32 {
+    let mut shift = 0;
+    while (height >> shift) > 254 {
+        shift += 1;
+    }
+    shift
+}
+
 /// One frame of a scene at one image size: the vertex stage's output, ready to fill any band
 /// of rows. Borrowing the scratch for its lifetime keeps it valid.
 #[derive(Debug)]
@@ -135,23 +145,63 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         rows: &'a mut [u8],
     ) -> Result<Self, Error> {
         let mut frame = Frame::check(scene, options, width, height, rows.len())?;
-        // Groups of 2^shift rows so that every row group fits 0..=254.
-        let mut shift = 0;
-        while (height >> shift) > 254 {
-            shift += 1;
-        }
+        let shift = row_shift(height);
         for (k, out) in rows.iter_mut().enumerate() {
-            let v = project_vertex(&scene.camera, &frame.projection, scene.mesh.positions()[k]);
-            *out = if v.outcode != 0 {
-                ROW_UNKNOWN
-            } else {
-                // Screen y below 2^27 in magnitude; clamp to the image's groups.
-                let row = (v.screen[1] >> SUBPIXEL_BITS).clamp(0, height as i32 - 1);
-                (row >> shift) as u8
-            };
+            *out = frame.row_group(k, shift);
         }
         frame.vertices = Vertices::Rows { rows, shift };
         Ok(frame)
+    }
+
+    /// [`Frame::new_streaming`] from row bytes made before by [`Frame::row_groups`] for the
+    /// same scene and image size, so that they can live in flash (`fixshade bake` writes them)
+    /// and the frame takes no RAM per vertex. Each byte is checked against its vertex, the same
+    /// work as computing it: bytes of another mesh, camera, lens or image size give
+    /// [`Error::StaleRows`], never a wrong image.
+    pub fn new_streaming_baked(
+        scene: &'a Scene<'a, I>,
+        options: Options,
+        width: usize,
+        height: usize,
+        rows: &'a [u8],
+    ) -> Result<Self, Error> {
+        let mut frame = Frame::check(scene, options, width, height, rows.len())?;
+        let shift = row_shift(height);
+        if let Some(vertex) = (0..rows.len()).find(|&k| rows[k] != frame.row_group(k, shift)) {
+            return Err(Error::StaleRows { vertex });
+        }
+        frame.vertices = Vertices::Rows { rows, shift };
+        Ok(frame)
+    }
+
+    /// The row bytes of a streaming frame of `scene` at `width x height` into `rows` (one per
+    /// vertex), for [`Frame::new_streaming_baked`].
+    pub fn row_groups(
+        scene: &'a Scene<'a, I>,
+        width: usize,
+        height: usize,
+        rows: &mut [u8],
+    ) -> Result<(), Error> {
+        let frame = Frame::check(scene, Options::default(), width, height, rows.len())?;
+        let shift = row_shift(height);
+        for (k, out) in rows.iter_mut().enumerate() {
+            *out = frame.row_group(k, shift);
+        }
+        Ok(())
+    }
+
+    /// Vertex `k`'s row group (its screen row `>> shift`), or [`ROW_UNKNOWN`] if it needs
+    /// clipping.
+    fn row_group(&self, k: usize, shift: u32) -> u8 {
+        let p = self.scene.mesh.positions()[k];
+        let v = project_vertex(&self.scene.camera, &self.projection, p);
+        if v.outcode != 0 {
+            ROW_UNKNOWN
+        } else {
+            // Screen y below 2^27 in magnitude; clamp to the image's groups.
+            let row = (v.screen[1] >> SUBPIXEL_BITS).clamp(0, self.height() as i32 - 1);
+            (row >> shift) as u8
+        }
     }
 
     /// The checks every constructor makes, and a frame with no vertices yet.

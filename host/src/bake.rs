@@ -3,11 +3,14 @@
 //!
 //! Normals are baked (computed here, once, by the core's own integer `vertex_normals`, so they
 //! are the values the device would compute): computing them on a device needs a 12-byte sum per
-//! vertex of scratch (60 KB for the course mesh), more than a 16 KiB part has.
+//! vertex of scratch (60 KB for the course mesh), more than a 16 KiB part has. Triangles are
+//! written in the core's front-to-back order for the baked camera, and each vertex's row byte
+//! for a streaming frame is baked too (`ROWS`, checked by `Frame::new_streaming_baked`), so a
+//! small part keeps neither in RAM.
 
 use crate::convert::CoreScene;
 use crate::scene::{SceneDesc, SceneError};
-use fixshade_core::{ProjectedVertex, RgbColor};
+use fixshade_core::{Frame, ProjectedVertex, RgbColor};
 use std::fmt::Write;
 
 /// Writes the module, with `precision` as its `PRECISION` constant (the `Options` field the
@@ -82,6 +85,20 @@ pub fn bake(
     let _ = writeln!(o, "pub static TRIANGLES: [[Index; 3]; TRIANGLES_LEN] = [");
     for t in &s.triangles {
         let _ = writeln!(o, "[{},{},{}],", t[0], t[1], t[2]);
+    }
+    w(&mut o, "];\n");
+    // The streaming frame's row bytes for this camera and size, so that they need no RAM.
+    let mut rows = vec![0u8; s.positions.len()];
+    Frame::row_groups(&s.scene()?, s.width, s.height, &mut rows)
+        .map_err(|e| SceneError(format!("row groups: {e}")))?;
+    w(
+        &mut o,
+        "/// Each vertex's row byte for `Frame::new_streaming_baked` at WIDTH x HEIGHT.\n",
+    );
+    let _ = writeln!(o, "pub static ROWS: [u8; VERTICES] = [");
+    for chunk in rows.chunks(32) {
+        let line: Vec<String> = chunk.iter().map(|r| r.to_string()).collect();
+        let _ = writeln!(o, "{},", line.join(","));
     }
     w(&mut o, "];\n\n");
     let (eye, target, up, near) = camera_inputs(desc, &s);
@@ -163,7 +180,7 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
         }
     }
     let index = if v <= 1 << 16 { 2 } else { 4 };
-    let flash = v * (12 + 6 + 6) + t * 3 * index + s.lights.len() * 32 + 64;
+    let flash = v * (12 + 6 + 6 + 1) + t * 3 * index + s.lights.len() * 32 + 64;
     let pv = std::mem::size_of::<ProjectedVertex>();
     let band = band_rows.clamp(1, h);
     let mut o = String::new();
@@ -184,7 +201,7 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
     );
     let _ = writeln!(
         o,
-        "flash for baked data: {flash} bytes (positions {}, normals {}, colours {}, indices {})",
+        "flash for baked data: {flash} bytes (positions {}, normals {}, colours {}, indices {}, row bytes {v})",
         v * 12,
         v * 6,
         v * 6,
@@ -194,7 +211,7 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
         let px = w * rows;
         let _ = writeln!(
             o,
-            "RAM, {name} of {rows} rows: colour {} bytes (RGB565; {} as RGB888), depth {} bytes; per-vertex scratch {} bytes cached or {} streaming; front-to-back order {} bytes (optional)",
+            "RAM, {name} of {rows} rows: colour {} bytes (RGB565; {} as RGB888), depth {} bytes; per-vertex scratch {} bytes cached, {} streaming, or 0 streaming from the baked row bytes; front-to-back order {} bytes (optional)",
             px * 2,
             px * 4,
             px * 4,

@@ -208,6 +208,63 @@ fn streaming_frames_match_cached_frames() {
     }
 }
 
+/// Baked row bytes (`Frame::row_groups`, then `Frame::new_streaming_baked`) give the streaming
+/// frame's pixels; bytes of another camera or image size, or one byte changed, are refused
+/// with the vertex named.
+#[test]
+fn baked_rows_match_and_stale_rows_are_refused() {
+    let mut scene = fixshade::load::default_scene().unwrap();
+    scene.image = [120, 300];
+    let core = fixshade::CoreScene::from_desc(&scene).unwrap();
+    let s = core.scene().unwrap();
+    let (w, h) = (core.width, core.height);
+    let o = opts(
+        fixshade_core::Shading::Phong,
+        fixshade_core::Components::ALL,
+    );
+    let mut rows = vec![0u8; core.positions.len()];
+    Frame::row_groups(&s, w, h, &mut rows).unwrap();
+    let mut computed = vec![0u8; core.positions.len()];
+    let streaming = Frame::new_streaming(&s, o, w, h, &mut computed).unwrap();
+    let baked = Frame::new_streaming_baked(&s, o, w, h, &rows).unwrap();
+    let image = |f: &Frame<'_, u32>| {
+        let mut c = vec![Rgb565::new(0, 0, 0); w * 8];
+        let mut d = vec![0u32; w * 8];
+        let mut all = Vec::new();
+        for y in (0..h).step_by(8) {
+            let end = (y + 8).min(h);
+            let n = (end - y) * w;
+            f.render_band(y..end, &mut c[..n], &mut d[..n]).unwrap();
+            all.extend_from_slice(&c[..n]);
+        }
+        all
+    };
+    assert!(
+        image(&baked) == image(&streaming),
+        "baked rows, other pixels"
+    );
+
+    // Another image height moves the rows of the default scene's vertices.
+    let mut taller = vec![0u8; core.positions.len()];
+    Frame::row_groups(&s, w, h + 40, &mut taller).unwrap();
+    let first = taller.iter().zip(&rows).position(|(a, b)| a != b).unwrap();
+    assert_eq!(
+        Frame::new_streaming_baked(&s, o, w, h, &taller).unwrap_err(),
+        fixshade_core::Error::StaleRows { vertex: first }
+    );
+    let mut changed = rows.clone();
+    let k = changed.len() / 2;
+    changed[k] ^= 1;
+    let err = Frame::new_streaming_baked(&s, o, w, h, &changed).unwrap_err();
+    assert_eq!(err, fixshade_core::Error::StaleRows { vertex: k });
+    assert!(err.to_string().contains(&format!("vertex {k}")), "{err}");
+    // One byte too few is a buffer size error, as for every other buffer.
+    assert!(matches!(
+        Frame::new_streaming_baked(&s, o, w, h, &rows[1..]),
+        Err(fixshade_core::Error::BufferSize { .. })
+    ));
+}
+
 /// `bench --threads N` renders horizontal bands of one frame on N threads: the same pixels as
 /// one thread.
 #[test]

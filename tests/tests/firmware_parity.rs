@@ -1,6 +1,6 @@
 //! Firmware parity: the course scene, baked, rendered by `tests/firmware` on emulated Cortex-M3
 //! (mps2-an385, full frames at 240x240 and 512x512) and Cortex-M0 (microbit, 16 KiB RAM,
-//! 240x240 in 4-row bands), both shaders, gives exactly the hash the host core gives. Prints
+//! 240x240 in 7-row bands), both shaders, gives exactly the hash the host core gives. Prints
 //! one line per configuration with the instructions of one frame (QEMU plugin
 //! `../shared/tools/qemu-insncount`) and the firmware's section sizes.
 //!
@@ -122,8 +122,8 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         ("cortex-m3", "gouraud", 240, "full"),
         ("cortex-m3", "phong", 512, "full"),
         ("cortex-m3", "gouraud", 512, "full"),
-        ("cortex-m0", "phong", 240, "band:4"),
-        ("cortex-m0", "gouraud", 240, "band:4"),
+        ("cortex-m0", "phong", 240, "band:7"),
+        ("cortex-m0", "gouraud", 240, "band:7"),
     ];
     let mut failures = Vec::new();
     for (cpu, shader, size, mode) in configs {

@@ -99,6 +99,14 @@ mod store {
     pub static DEPTH: Mutex<RefCell<[u32; W * H]>> = Mutex::new(RefCell::new([0; W * H]));
 }
 
+/// Rows of a band on the microbit. 7 rows (colour 3 360 bytes, depth 6 720) and 32 vertex
+/// cache slots (1 408) are what fits its 16 KiB next to the render's own stack on the course
+/// scene, 1 032 bytes to spare (Phong). Measured there: 7 rows take 14 % (Phong) and 18 %
+/// (Gouraud) fewer instructions than 4 (what fitted with the row bytes in RAM), and 8 rows with
+/// 16 slots 2 % more than 7 with 32. A scene that needs clipping takes the out-of-line
+/// clipper's 2.8 KB more, so at most 5 rows.
+const MAX_BAND: usize = 7;
+
 #[entry]
 fn main() -> ! {
     let (shader, mode) = CONFIG.split_once(',').unwrap_or((CONFIG, "full"));
@@ -129,7 +137,7 @@ fn main() -> ! {
     };
     stack::paint();
     let hash = if let Some(k) = mode.strip_prefix("band:") {
-        let k: usize = k.parse().unwrap_or(4);
+        let k: usize = k.parse().unwrap_or(MAX_BAND);
         band_frame(&scene, options, k)
     } else {
         full_frame(&scene, options)
@@ -153,7 +161,8 @@ fn main() -> ! {
     }
 }
 
-/// Band rendering with one byte per vertex of scratch (streaming frame): for small RAM.
+/// Band rendering from the baked row bytes (`scene::ROWS` in flash, checked by
+/// `Frame::new_streaming_baked`): no RAM per vertex, for small RAM.
 /// Never inlined, so that its buffers stay off `main`'s stack frame in full-frame builds.
 #[inline(never)]
 fn band_frame(
@@ -161,14 +170,8 @@ fn band_frame(
     options: Options,
     k: usize,
 ) -> Result<u64, fixshade_core::Error> {
-    // 4 rows and 32 cache slots (12.2 KB with the row bytes) are what fits the microbit's
-    // 16 KiB next to the render's own stack on the course scene (544 bytes to spare; a scene
-    // that needs clipping takes the out-of-line clipper's 2.8 KB more, so 2 rows). Measured on
-    // the course scene, 4 rows take 9 % (Phong) and 11 % (Gouraud) fewer instructions than 3.
-    const MAX_BAND: usize = 4;
     const VERTEX_CACHE: usize = 32;
     let k = k.clamp(1, MAX_BAND);
-    let mut rows = [0u8; scene::VERTICES];
     let mut colors = [Rgb565::new(0, 0, 0); W * MAX_BAND];
     let mut depth = [0u32; W * MAX_BAND];
     // Transformed vertices shared by neighbouring triangles of a band (44 bytes a slot).
@@ -179,7 +182,7 @@ fn band_frame(
     // about 12 M instructions on the Cortex-M0.
     let mut hash = FNV_OFFSET;
     probe_start();
-    let frame = Frame::new_streaming(scene, options, W, H, &mut rows)?;
+    let frame = Frame::new_streaming_baked(scene, options, W, H, &scene::ROWS)?;
     for pass in 0..2 {
         let mut y = 0;
         while y < H {
@@ -232,5 +235,5 @@ fn full_frame(
     scene: &fixshade_core::Scene<'static, scene::Index>,
     options: Options,
 ) -> Result<u64, fixshade_core::Error> {
-    band_frame(scene, options, 4)
+    band_frame(scene, options, MAX_BAND)
 }
