@@ -56,6 +56,11 @@ enum Vertices<'a> {
 /// Row-group byte of a vertex that needs clipping (or lies beyond the last group).
 const ROW_UNKNOWN: u8 = 255;
 
+/// A row group's side of a band (see [`Frame::band_sides`]): before its first row group.
+const ABOVE: u8 = 1;
+/// After its last row group.
+const BELOW: u8 = 2;
+
 /// The row groups of an image `height` rows tall: groups of 2^shift rows, so that every group
 /// fits 0..=254.
 fn row_shift(height: usize) -> u32 {
@@ -293,16 +298,18 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         v
     }
 
-    /// The row groups of `band` (inclusive) for [`next_reaching`]: all of them for a cached
-    /// frame.
-    fn band_groups(&self, band: &Range<Pixel>) -> (u8, u8) {
-        match self.vertices {
-            Vertices::Cached(_) => (0, ROW_UNKNOWN),
-            Vertices::Rows { shift, .. } => (
-                (band.start >> shift).min(254) as u8,
-                ((band.end - 1) >> shift).min(254) as u8,
-            ),
+    /// Where each row group lies against `band`, for [`next_reaching`]: [`ABOVE`] for groups
+    /// before the band's first, [`BELOW`] for those after its last (up to 254), 0 for the
+    /// band's own and for [`ROW_UNKNOWN`]. Only streaming frames walk with it.
+    fn band_sides(&self, band: &Range<Pixel>) -> [u8; 256] {
+        let mut sides = [0; 256];
+        if let Vertices::Rows { shift, .. } = self.vertices {
+            let first = (band.start >> shift).min(254) as usize;
+            let last = ((band.end - 1) >> shift).min(254) as usize;
+            sides[..first].fill(ABOVE);
+            sides[last + 1..ROW_UNKNOWN as usize].fill(BELOW);
         }
+        sides
     }
 
     /// Image width in pixels.
@@ -457,11 +464,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let width = self.width() as i64;
         let mesh = &self.scene.mesh;
         let triangles = mesh.triangles();
-        let groups = self.band_groups(&band);
+        let sides = self.band_sides(&band);
         let mut n = 0;
         while n < triangles.len() {
             if let Vertices::Rows { rows, .. } = self.vertices {
-                n = next_reaching(triangles, rows, n, groups);
+                n = next_reaching(triangles, rows, n, &sides);
             }
             // Mesh order, or the sorted order's low halves (triangle indices, below the count).
             let t = match self.order.get(n) {
@@ -715,33 +722,28 @@ fn corner_depths<const N: usize>(
 }
 
 /// For a streaming frame (its vertices' row groups `rows`), the first triangle at or after
-/// `from` that can reach the row groups `first..=last` of a band, or the triangle count. A
-/// small device walks every triangle for every band, so the walk is a loop of its own, never
-/// inlined into the per-triangle body (whose registers it would share). A corner in row `r`
-/// (the floor of its screen y) bounds the rows whose centres the triangle covers to
-/// `[r_min, r_max]`, so a triangle whose groups all lie below the band's first or above its last
-/// draws nothing there. A corner that needs clipping (`ROW_UNKNOWN`, above every group) always
-/// passes.
+/// `from` that can reach a band, or the triangle count; `sides` gives each group's side of the
+/// band (see [`Frame::band_sides`]). A small device walks every triangle for every band, so the
+/// walk is a loop of its own, never inlined into the per-triangle body (whose registers it
+/// would share). A corner in row `r` (the floor of its screen y) bounds the rows whose centres
+/// the triangle covers to `[r_min, r_max]`, so a triangle whose corners all lie on the same side
+/// of the band (the sides and-ed are nonzero) draws nothing there. A corner in the band or
+/// needing clipping (`ROW_UNKNOWN`) has side 0, so its triangles always pass.
 #[inline(never)]
 fn next_reaching<I: VertexIndex>(
     triangles: &[[I; 3]],
     rows: &[u8],
     from: usize,
-    (first, last): (u8, u8),
+    sides: &[u8; 256],
 ) -> usize {
     // Corner indices are below the vertex count (the mesh checks them), which is `rows`' length
     // (the frame checks it): `get` never misses, and keeps the loop panic-free.
-    let group = |i: I| rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN);
-    let mut n = from;
-    while let Some(t) = triangles.get(n) {
-        let (a, b, c) = (group(t[0]), group(t[1]), group(t[2]));
-        let hi = a.max(b).max(c);
-        if hi >= first && (a.min(b).min(c) <= last || hi == ROW_UNKNOWN) {
-            break;
-        }
-        n += 1;
-    }
-    n
+    let side = |i: I| sides[rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN) as usize];
+    let rest = triangles.get(from..).unwrap_or_default();
+    let skipped = rest
+        .iter()
+        .position(|t| side(t[0]) & side(t[1]) & side(t[2]) == 0);
+    from + skipped.unwrap_or(rest.len())
 }
 
 /// The pixel centres of a band that an unclipped triangle's bounding box holds: columns
