@@ -13,15 +13,16 @@ use crate::scene::{SceneDesc, SceneError};
 use fixshade_core::{Frame, ProjectedVertex, RgbColor};
 use std::fmt::Write;
 
-/// Writes the module, with `precision` as its `PRECISION` constant (the `Options` field the
-/// firmware renders with). Indices are `u16` up to 65536 vertices, `u32` beyond.
+/// Writes the module of [`baked_scene`], with `precision` as its `PRECISION` constant (the
+/// `Options` field the firmware renders with) and vertices numbered for bands of `band_rows`
+/// rows. Indices are `u16` up to 65536 vertices, `u32` beyond.
 pub fn bake(
     desc: &SceneDesc,
     source: &str,
     precision: fixshade_core::Precision,
+    band_rows: usize,
 ) -> Result<String, SceneError> {
-    let mut s = CoreScene::from_desc(desc)?;
-    s.order_front_to_back()?;
+    let s = baked_scene(desc, band_rows)?;
     let small = s.positions.len() <= 1 << 16;
     let index = if small { "u16" } else { "u32" };
     let mut o = String::new();
@@ -160,6 +161,16 @@ pub fn bake(
     Ok(o)
 }
 
+/// The scene as [`bake`] writes it: triangles in the front-to-back drawing order for its
+/// camera, vertices numbered by first use in bands of `band_rows` rows (see
+/// [`CoreScene::order_front_to_back`] and [`CoreScene::number_vertices_by_first_use`]).
+pub fn baked_scene(desc: &SceneDesc, band_rows: usize) -> Result<CoreScene, SceneError> {
+    let mut s = CoreScene::from_desc(desc)?;
+    s.order_front_to_back()?;
+    s.number_vertices_by_first_use(band_rows)?;
+    Ok(s)
+}
+
 /// The camera's integer inputs as the conversion made them (eye, target, up, near).
 pub fn camera_inputs(desc: &SceneDesc, s: &CoreScene) -> ([i32; 3], [i32; 3], [i32; 3], i32) {
     let (eye, target, up) = crate::convert::camera_vectors(desc, s.grid_exponent);
@@ -231,7 +242,7 @@ mod tests {
     #[test]
     fn index_type_and_precision_follow_the_scene() {
         let small = crate::load::default_scene().unwrap();
-        let text = bake(&small, "built-in", Precision::Fast).unwrap();
+        let text = bake(&small, "built-in", Precision::Fast, 8).unwrap();
         assert!(text.contains("pub type Index = u16;"));
         assert!(text.contains("pub const PRECISION: Precision = Precision::Fast;"));
         assert!(text.contains(&format!(
@@ -240,7 +251,7 @@ mod tests {
         )));
         let big = crate::bench::sphere_scene(140_000); // about 70 k vertices
         assert!(big.positions.len() > 1 << 16);
-        let text = bake(&big, "sphere", Precision::Default).unwrap();
+        let text = bake(&big, "sphere", Precision::Default, 8).unwrap();
         assert!(text.contains("pub type Index = u32;"));
     }
 }

@@ -175,6 +175,63 @@ impl CoreScene {
             .collect();
         Ok(())
     }
+
+    /// Numbers the vertices in the order a streaming frame drawing bands of `band_rows` rows
+    /// first uses them: band by band, each band's triangles in drawing order (vertices no
+    /// triangle uses come last, in their old order). Positions, normals and colours move along;
+    /// the image is unchanged. Triangles drawn one after another in a band then name nearby
+    /// indices, which is what the frame's vertex cache, direct-mapped by index, keeps.
+    pub fn number_vertices_by_first_use(&mut self, band_rows: usize) -> Result<(), SceneError> {
+        let n = self.positions.len();
+        let mut groups = vec![0u8; n];
+        Frame::row_groups(&self.scene()?, self.width, self.height, &mut groups)
+            .map_err(|e| SceneError(format!("row groups: {e}")))?;
+        // The frame's row groups are rows >> shift, each within 0..=254; 255 marks a corner
+        // that needs clipping, whose triangles reach every band.
+        let shift = (0..).find(|&s| self.height >> s <= 254).unwrap_or(0);
+        let band_rows = band_rows.clamp(1, self.height.max(1));
+        let bands = self.height.div_ceil(band_rows);
+        let band_of = |g: u8| ((g as usize) << shift) / band_rows;
+        // Each band's triangles in drawing order.
+        let mut in_band: Vec<Vec<usize>> = vec![Vec::new(); bands];
+        for (t, tri) in self.triangles.iter().enumerate() {
+            let g = tri.map(|k| groups[k as usize]);
+            let (lo, hi) = (g.iter().min().copied(), g.iter().max().copied());
+            let (Some(lo), Some(hi)) = (lo, hi) else {
+                continue;
+            };
+            // A group's rows end at ((g + 1) << shift) - 1.
+            let last = if hi == 255 {
+                bands - 1
+            } else {
+                ((((hi as usize + 1) << shift) - 1) / band_rows).min(bands - 1)
+            };
+            for band in &mut in_band[band_of(lo).min(bands - 1)..=last] {
+                band.push(t);
+            }
+        }
+        const NEW: u32 = u32::MAX;
+        let mut new_index = vec![NEW; n];
+        let mut old_index = Vec::with_capacity(n);
+        let used = in_band
+            .iter()
+            .flatten()
+            .flat_map(|&t| self.triangles[t])
+            .map(|k| k as usize);
+        for k in used.chain(0..n) {
+            if new_index[k] == NEW {
+                new_index[k] = old_index.len() as u32;
+                old_index.push(k);
+            }
+        }
+        self.positions = old_index.iter().map(|&k| self.positions[k]).collect();
+        self.normals = old_index.iter().map(|&k| self.normals[k]).collect();
+        self.colors = old_index.iter().map(|&k| self.colors[k]).collect();
+        for t in &mut self.triangles {
+            *t = t.map(|k| new_index[k as usize]);
+        }
+        Ok(())
+    }
 }
 
 /// A coordinate on the grid `2^e`, rounded and clamped to ±`MAX_COORD`.

@@ -117,6 +117,10 @@ enum Command {
         /// Precision configuration (default, fast, affine), written as the module's `PRECISION`.
         #[arg(long, default_value = "default")]
         precision: String,
+        /// Rows per band the firmware draws: vertices are numbered by first use band by band,
+        /// for its vertex cache (any band height still renders the same image).
+        #[arg(long, default_value_t = 8)]
+        band: usize,
     },
     /// What a scene needs: counts, bounds, fixed-point scaling, flash and RAM.
     Info {
@@ -306,11 +310,12 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             width,
             height,
             precision,
+            band,
         } => {
             let (_, pv) = fixshade::bench::precision_named(&precision)?;
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, width, height)?;
-            let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv)?;
+            let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv, band)?;
             write_atomic(&output, text.as_bytes())?;
             println!(
                 "baked {} to {}",

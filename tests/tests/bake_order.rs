@@ -1,22 +1,77 @@
-//! The baked drawing order (`CoreScene::order_front_to_back`): a permutation of the triangles,
-//! front to back by nearest corner (exact for triangles 32 or more places apart, as the core's
-//! order), and drawn in mesh order it gives the pixels of the sorted frame on the original mesh.
+//! The baked scene (`bake::baked_scene`): its triangles are the original ones (each corner's
+//! position, normal and colour moved along with the renumbered vertices), front to back by
+//! nearest corner (exact for triangles 32 or more places apart, as the core's order); vertices
+//! are numbered by first use band by band; and drawn in mesh order it gives the pixels of the
+//! sorted frame on the original mesh.
 
 use fixshade_core::{Frame, ProjectedVertex, Rgb565};
 use fixshade_tests::*;
 
 fn check(desc: &fixshade::SceneDesc) {
+    const BAND: usize = 8;
     let original = fixshade::CoreScene::from_desc(desc).unwrap();
-    let mut ordered = original.clone();
-    ordered.order_front_to_back().unwrap();
+    let ordered = fixshade::bake::baked_scene(desc, BAND).unwrap();
 
-    let (mut a, mut b) = (original.triangles.clone(), ordered.triangles.clone());
-    a.sort_unstable();
-    b.sort_unstable();
-    assert_eq!(a, b, "the order is a permutation of the triangles");
+    // Triangles by their corners' data, so that renumbered vertices compare equal.
+    let corners = |s: &fixshade::CoreScene| {
+        let mut t: Vec<_> = s
+            .triangles
+            .iter()
+            .map(|t| {
+                t.map(|k| {
+                    (
+                        s.positions[k as usize],
+                        s.normals[k as usize],
+                        s.colors[k as usize],
+                    )
+                })
+            })
+            .map(|c| format!("{c:?}"))
+            .collect();
+        t.sort_unstable();
+        t
+    };
+    assert!(
+        corners(&original) == corners(&ordered),
+        "not the same triangles"
+    );
+    let mut used: Vec<u32> = ordered.triangles.iter().flatten().copied().collect();
+    used.sort_unstable();
+    used.dedup();
+    assert_eq!(
+        used.len(),
+        ordered.positions.len(),
+        "every vertex is used once numbered"
+    );
 
-    let (w, h) = (original.width, original.height);
+    // In the first band that holds triangles, vertices are numbered 0, 1, 2, ... in the order
+    // its triangles use them. Row groups are rows >> shift (groups of up to 254).
+    let mut groups = vec![0u8; ordered.positions.len()];
+    let s = ordered.scene().unwrap();
+    let h = original.height;
+    fixshade_core::Frame::row_groups(&s, original.width, h, &mut groups).unwrap();
+    assert!(!groups.contains(&255), "these scenes need no clipping");
+    let shift = (0..).find(|&s| h >> s <= 254).unwrap();
+    let band = (0..h.div_ceil(BAND))
+        .map(|b| {
+            let (first, last) = ((b * BAND) >> shift, ((b * BAND + BAND).min(h) - 1) >> shift);
+            let reach = |t: &&[u32; 3]| {
+                let g = t.map(|k| groups[k as usize] as usize);
+                *g.iter().max().unwrap() >= first && *g.iter().min().unwrap() <= last
+            };
+            ordered.triangles.iter().filter(reach).collect::<Vec<_>>()
+        })
+        .find(|t| !t.is_empty())
+        .unwrap();
+    let mut next = 0;
+    for k in band.iter().flat_map(|t| t.iter()) {
+        assert!(*k <= next, "vertex {k} used before {next} is");
+        next = next.max(k + 1);
+    }
+    assert!(next > 3, "the first band uses {next} vertices");
+
     // Nearest corner's camera depth of each triangle in the new order.
+    let w = original.width;
     let z = |i: u32| ordered.camera.to_camera(ordered.positions[i as usize])[2];
     let near: Vec<i32> = ordered
         .triangles

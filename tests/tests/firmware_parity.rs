@@ -57,10 +57,13 @@ fn fnv(pixels: &[Rgb565]) -> u64 {
 
 /// The host core's hash of the scene at `size`, drawn as the firmware draws it: front to back
 /// for full frames (Cortex-M3), mesh order for streamed bands (Cortex-M0).
+/// The microbit's band height (the firmware's `MAX_BAND`), which the bake numbers vertices
+/// for.
+const M0_BAND: usize = 7;
+
 fn host_hash(desc: &fixshade::SceneDesc, shading: Shading, sorted: bool) -> u64 {
-    // The scene as `bake` writes it: triangles in the drawing order for its camera.
-    let mut core = fixshade::CoreScene::from_desc(desc).unwrap();
-    core.order_front_to_back().unwrap();
+    // The scene as `bake` writes it.
+    let core = fixshade::bake::baked_scene(desc, M0_BAND).unwrap();
     let s = core.scene().unwrap();
     let o = Options {
         shading,
@@ -133,7 +136,8 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         if !baked.exists() {
             std::fs::write(
                 &baked,
-                fixshade::bake::bake(&d, "h3.npz", fixshade_core::Precision::Default).unwrap(),
+                fixshade::bake::bake(&d, "h3.npz", fixshade_core::Precision::Default, M0_BAND)
+                    .unwrap(),
             )
             .unwrap();
         }
