@@ -294,7 +294,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             return v;
         }
         let v = self.vertex_stage(k);
-        *slot = VertexSlot::new(k, v);
+        *slot = VertexSlot::new(k, &v);
         v
     }
 
@@ -528,7 +528,15 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 continue;
             }
             let corner = attrs.corners(self, idx, &pv);
-            self.draw_clipped(&pv, corner, A::AFFINE_SLACK, clipped, &band, sink);
+            if let Vertices::Rows { .. } = self.vertices {
+                // Corners from the vertex cache carry no camera coordinates (see
+                // `VertexSlot`): transform them again for the clipper.
+                let full = idx.map(|i| self.vertex_stage(i));
+                let pv = [&full[0], &full[1], &full[2]];
+                self.draw_clipped(&pv, corner, A::AFFINE_SLACK, clipped, &band, sink);
+            } else {
+                self.draw_clipped(&pv, corner, A::AFFINE_SLACK, clipped, &band, sink);
+            }
         }
     }
 

@@ -28,32 +28,72 @@ pub struct ProjectedVertex {
 }
 
 /// One slot of a streaming frame's vertex cache (see [`crate::Frame::render_band_with_cache`]):
-/// a mesh vertex's index and its [`ProjectedVertex`]. 44 bytes.
+/// a mesh vertex's index and what an unclipped triangle reads of its [`ProjectedVertex`]
+/// (screen position, reciprocal depth and shading attribute), packed in 24 bytes. A vertex that
+/// needs clipping is not kept (it is transformed again when asked for), so a vertex from the
+/// cache carries no camera coordinates; `Frame::draw` transforms a clipped triangle's corners
+/// again before clipping them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct VertexSlot {
     index: u32,
-    vertex: ProjectedVertex,
+    screen: [i32; 2],
+    inv_z: u32,
+    /// The three shading components as 18-bit two's complement fields (bits 0..54), then
+    /// `z_exp` (bits 54..59).
+    packed: u64,
 }
+
+/// Bits of each packed shading component: Gouraud's [0, 2^16] and Phong's rotated normals
+/// (each within `sqrt(3) 2^15` for any `I2F14` normal) fit in [-2^17, 2^17).
+const SHADE_BITS: u32 = 18;
+const SHADE_MASK: u32 = (1 << SHADE_BITS) - 1;
 
 impl VertexSlot {
     /// An empty slot, for initializing caches in `static`s or arrays.
     pub const EMPTY: VertexSlot = VertexSlot {
         index: u32::MAX, // meshes have at most 2^24 vertices
-        vertex: ProjectedVertex::ZERO,
+        screen: [0; 2],
+        inv_z: 0,
+        packed: 0,
     };
 
-    /// The vertex held for mesh vertex `index`, if this slot holds it.
+    /// The vertex held for mesh vertex `index`, if this slot holds it (camera coordinates
+    /// zero: see the type).
     #[inline]
     pub(crate) fn get(&self, index: usize) -> Option<ProjectedVertex> {
-        (self.index as usize == index).then_some(self.vertex)
+        if self.index as usize != index {
+            return None;
+        }
+        // Sign-extends a field from its top bit.
+        let field = |k: u32| {
+            let bits = (self.packed >> (SHADE_BITS * k)) as u32 & SHADE_MASK;
+            ((bits << (32 - SHADE_BITS)) as i32) >> (32 - SHADE_BITS)
+        };
+        Some(ProjectedVertex {
+            cam: [0; 3],
+            screen: self.screen,
+            outcode: 0,
+            shade: [field(0), field(1), field(2)],
+            z_exp: (self.packed >> (3 * SHADE_BITS)) as u8,
+            inv_z: self.inv_z,
+        })
     }
 
-    /// A slot holding `vertex` for mesh vertex `index` (below 2^24).
+    /// A slot holding `vertex` for mesh vertex `index` (below 2^24), or an empty slot for a
+    /// vertex it cannot keep: one that needs clipping, or a shading component outside 18 bits.
     #[inline]
-    pub(crate) fn new(index: usize, vertex: ProjectedVertex) -> VertexSlot {
+    pub(crate) fn new(index: usize, vertex: &ProjectedVertex) -> VertexSlot {
+        let limit = 1 << (SHADE_BITS - 1);
+        if vertex.outcode != 0 || vertex.shade.iter().any(|c| !(-limit..limit).contains(c)) {
+            return VertexSlot::EMPTY;
+        }
+        let field =
+            |k: usize| ((vertex.shade[k] as u32 & SHADE_MASK) as u64) << (SHADE_BITS * k as u32);
         VertexSlot {
             index: index as u32,
-            vertex,
+            screen: vertex.screen,
+            inv_z: vertex.inv_z,
+            packed: field(0) | field(1) | field(2) | (vertex.z_exp as u64) << (3 * SHADE_BITS),
         }
     }
 }
@@ -143,5 +183,45 @@ pub(crate) fn project_vertex(
         shade: [0; 3],
         z_exp,
         inv_z,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A slot gives back every field an unclipped triangle reads, at the ends of their ranges,
+    /// and keeps nothing for a vertex that needs clipping or whose shading does not fit.
+    #[test]
+    fn slots_keep_what_unclipped_triangles_read() {
+        let limit = 1 << (SHADE_BITS - 1);
+        for (shade, z_exp, inv_z) in [
+            ([0, 65536, 1 << 15], 0, 1 << 30),
+            ([-limit, limit - 1, -1], 29, (1 << 29) + 1),
+            ([-(1 << 14), 1 << 14, 0], 17, 0x2345_6789),
+        ] {
+            let v = ProjectedVertex {
+                cam: [1, 2, 3],
+                screen: [-(1 << 27), (1 << 27) - 1],
+                outcode: 0,
+                shade,
+                z_exp,
+                inv_z,
+            };
+            let got = VertexSlot::new(77, &v).get(77).unwrap();
+            assert_eq!(got, ProjectedVertex { cam: [0; 3], ..v });
+            assert_eq!(VertexSlot::new(77, &v).get(78), None);
+        }
+        let v = ProjectedVertex {
+            shade: [0, limit, 0],
+            ..ProjectedVertex::ZERO
+        };
+        assert_eq!(VertexSlot::new(5, &v), VertexSlot::EMPTY);
+        let v = ProjectedVertex {
+            outcode: 1,
+            ..ProjectedVertex::ZERO
+        };
+        assert_eq!(VertexSlot::new(5, &v), VertexSlot::EMPTY);
+        assert_eq!(core::mem::size_of::<VertexSlot>(), 24);
     }
 }

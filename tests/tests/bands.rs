@@ -208,6 +208,67 @@ fn streaming_frames_match_cached_frames() {
     }
 }
 
+/// A streaming frame with a vertex cache clips triangles that cross the near plane and the
+/// image's sides like a cached frame: cached corners carry no camera coordinates, so the
+/// clipper must get them transformed again (see `VertexSlot`).
+#[test]
+fn streaming_frames_clip_like_cached_frames() {
+    // Looking along a floor that runs from behind the eye to far ahead, so that the bottom rows
+    // are covered by triangles crossing the near plane; and a sphere.
+    let mut scene = empty_scene([96, 64]);
+    scene.eye = [0.0, 1.0, 0.0];
+    scene.lookat = [0.0, 0.8, -1.0];
+    scene.sensor = [1.0, 0.75];
+    scene.focal = 0.6;
+    // One quad: corners 0 and 1 behind the eye, 2 and 3 far ahead; its second triangle
+    // shares corner 2 with the first.
+    for p in [
+        [-4.0, 0.0, 2.0],
+        [4.0, 0.0, 2.0],
+        [4.0, 0.0, -12.0],
+        [-4.0, 0.0, -12.0],
+    ] {
+        scene.positions.push(p);
+        scene.colors.push([0.3, 0.6, 0.9]);
+    }
+    scene.triangles.extend([[0, 1, 2], [0, 2, 3]]);
+    add_sphere(&mut scene, [0.5, 0.8, -4.0], 0.6, [0.9, 0.5, 0.2]);
+    let core = fixshade::CoreScene::from_desc(&scene).unwrap();
+    let s = core.scene().unwrap();
+    let (w, h) = (core.width, core.height);
+    for shading in SHADERS {
+        let o = opts(shading, fixshade_core::Components::ALL);
+        let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
+        let cached = Frame::new(&s, o, w, h, &mut scratch).unwrap();
+        let mut full = vec![Rgb565::new(0, 0, 0); w * h];
+        let mut depth = vec![0u32; w * h];
+        cached.render(&mut full, &mut depth).unwrap();
+        let last_row = &full[(h - 1) * w..];
+        assert!(
+            last_row.iter().all(|&c| c != full[0]),
+            "{shading:?}: the floor does not cover the bottom row"
+        );
+        let mut rows = vec![0u8; core.positions.len()];
+        let streaming = Frame::new_streaming(&s, o, w, h, &mut rows).unwrap();
+        let mut cache = vec![VertexSlot::EMPTY; 64];
+        for (band, slots) in [(1usize, 64usize), (7, 8), (7, 64), (64, 1)] {
+            let mut c = vec![Rgb565::new(0, 0, 0); w * band];
+            let mut d = vec![0u32; w * band];
+            for y in (0..h).step_by(band) {
+                let end = (y + band).min(h);
+                let n = (end - y) * w;
+                streaming
+                    .render_band_with_cache(y..end, &mut c[..n], &mut d[..n], &mut cache[..slots])
+                    .unwrap();
+                assert!(
+                    c[..n] == full[y * w..end * w],
+                    "{shading:?} band {band} cache {slots} rows {y}..{end}"
+                );
+            }
+        }
+    }
+}
+
 /// Baked row bytes (`Frame::row_groups`, then `Frame::new_streaming_baked`) give the streaming
 /// frame's pixels; bytes of another camera or image size, or one byte changed, are refused
 /// with the vertex named.

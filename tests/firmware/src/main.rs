@@ -99,12 +99,12 @@ mod store {
     pub static DEPTH: Mutex<RefCell<[u32; W * H]>> = Mutex::new(RefCell::new([0; W * H]));
 }
 
-/// Rows of a band on the microbit. 7 rows (colour 3 360 bytes, depth 6 720) and 32 vertex
-/// cache slots (1 408) are what fits its 16 KiB next to the render's own stack on the course
-/// scene, 1 032 bytes to spare (Phong). Measured there: 7 rows take 14 % (Phong) and 18 %
-/// (Gouraud) fewer instructions than 4 (what fitted with the row bytes in RAM), and 8 rows with
-/// 16 slots 2 % more than 7 with 32. A scene that needs clipping takes the out-of-line
-/// clipper's 2.8 KB more, so at most 5 rows.
+/// Rows of a band on the microbit. 7 rows (colour 3 360 bytes, depth 6 720) and 64 vertex
+/// cache slots (1 536) are what fits its 16 KiB next to the render's own stack on the course
+/// scene, 648 bytes to spare (Phong). Measured there: 7 rows take 14 % (Phong) and 18 %
+/// (Gouraud) fewer instructions than 4 (what fitted with the row bytes in RAM), 8 rows with
+/// 16 slots 2 % more than 7 with 32, and 64 slots 3 % (Phong) and 7 % (Gouraud) fewer than 32.
+/// A scene that needs clipping takes the out-of-line clipper's 2.8 KB more, so at most 5 rows.
 const MAX_BAND: usize = 7;
 
 #[entry]
@@ -170,11 +170,11 @@ fn band_frame(
     options: Options,
     k: usize,
 ) -> Result<u64, fixshade_core::Error> {
-    const VERTEX_CACHE: usize = 32;
+    const VERTEX_CACHE: usize = 64;
     let k = k.clamp(1, MAX_BAND);
     let mut colors = [Rgb565::new(0, 0, 0); W * MAX_BAND];
     let mut depth = [0u32; W * MAX_BAND];
-    // Transformed vertices shared by neighbouring triangles of a band (44 bytes a slot).
+    // Transformed vertices shared by neighbouring triangles of a band (24 bytes a slot).
     let mut cache = [VertexSlot::EMPTY; VERTEX_CACHE];
     // Pass 0 is counted: one frame, band by band, each band handed on as a display driver
     // would (here to `black_box`, so that nothing is optimized away). Pass 1 renders the same
