@@ -989,11 +989,10 @@ mod tests {
         }
     }
 
-    /// Division by a reciprocal against the native division: every divisor class, dividends
-    /// whose quotients are just below and above 2^32, and exact multiples (the corrections).
+    /// [`reciprocal_word`] against the native division: every 1021st normalized divisor, both
+    /// ends, and each seed bucket's ends.
     #[test]
     fn reciprocal_word_is_exact() {
-        // Every 1021st normalized divisor, both ends, and each seed bucket's ends.
         let ds = (0..1u32 << 31)
             .step_by(1021)
             .map(|k| (1 << 31) | k)
@@ -1010,7 +1009,7 @@ mod tests {
         }
     }
 
-    /// All 2^31 normalized divisors (about a minute in a release build):
+    /// All 2^31 normalized divisors (24 s in a release build on this machine):
     /// `cargo test --release -p fixshade-core reciprocal_word_every -- --ignored`.
     #[test]
     #[ignore]
@@ -1021,6 +1020,8 @@ mod tests {
         }
     }
 
+    /// Division by a reciprocal against the native division: every divisor class, dividends
+    /// whose quotients are just below and above 2^32, and exact multiples (the corrections).
     #[test]
     fn divisor_divides_exactly() {
         let mut next = xorshift(0x3c6e_f372_fe94_f82b);

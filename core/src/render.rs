@@ -180,7 +180,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     }
 
     /// The row bytes of a streaming frame of `scene` at `width x height` into `rows` (one per
-    /// vertex), for [`Frame::new_streaming_baked`].
+    /// vertex), for [`Frame::new_streaming_baked`]: each vertex's screen row shifted right by
+    /// the least count that keeps every row of the image within 254, or 255 for a vertex that
+    /// needs clipping.
     pub fn row_groups(
         scene: &'a Scene<'a, I>,
         width: usize,
@@ -528,15 +530,17 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 continue;
             }
             let corner = attrs.corners(self, idx, &pv);
-            if let Vertices::Rows { .. } = self.vertices {
-                // Corners from the vertex cache carry no camera coordinates (see
-                // `VertexSlot`): transform them again for the clipper.
-                let full = idx.map(|i| self.vertex_stage(i));
-                let pv = [&full[0], &full[1], &full[2]];
-                self.draw_clipped(&pv, corner, A::AFFINE_SLACK, clipped, &band, sink);
-            } else {
-                self.draw_clipped(&pv, corner, A::AFFINE_SLACK, clipped, &band, sink);
-            }
+            // Corners from the vertex cache carry no camera coordinates (see `VertexSlot`):
+            // a streaming frame transforms them again for the clipper.
+            let again;
+            let pv = match self.vertices {
+                Vertices::Cached(_) => pv,
+                Vertices::Rows { .. } => {
+                    again = idx.map(|i| self.vertex_stage(i));
+                    [&again[0], &again[1], &again[2]]
+                }
+            };
+            self.draw_clipped(&pv, corner, A::AFFINE_SLACK, clipped, &band, sink);
         }
     }
 

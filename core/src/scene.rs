@@ -218,7 +218,8 @@ pub enum Precision {
     /// Perspective-correct attributes, unit vectors to 2^-15 (one Newton step): the
     /// configuration the accuracy tests hold to their tolerances. A triangle whose colours (or
     /// Gouraud intensities) vary so little across its depth range that affine interpolation is
-    /// within 2^-12 of the perspective-correct value at every pixel takes them affinely,
+    /// within 2^-13 of the perspective-correct colour (2^-14 of full light for Gouraud) at
+    /// every pixel takes them affinely,
     /// skipping their per-pixel division; normals are always weighted.
     #[default]
     Default,

@@ -187,7 +187,7 @@ impl CoreScene {
         Frame::row_groups(&self.scene()?, self.width, self.height, &mut groups)
             .map_err(|e| SceneError(format!("row groups: {e}")))?;
         // The frame's row groups are rows >> shift, each within 0..=254; 255 marks a corner
-        // that needs clipping, whose triangles reach every band.
+        // that needs clipping, whose triangles the frame draws in every band.
         let shift = (0..).find(|&s| self.height >> s <= 254).unwrap_or(0);
         let band_rows = band_rows.clamp(1, self.height.max(1));
         let bands = self.height.div_ceil(band_rows);
@@ -201,12 +201,13 @@ impl CoreScene {
                 continue;
             };
             // A group's rows end at ((g + 1) << shift) - 1.
-            let last = if hi == 255 {
-                bands - 1
+            let (first, last) = if hi == 255 {
+                (0, bands - 1)
             } else {
-                ((((hi as usize + 1) << shift) - 1) / band_rows).min(bands - 1)
+                let last = (((hi as usize + 1) << shift) - 1) / band_rows;
+                (band_of(lo), last.min(bands - 1))
             };
-            for band in &mut in_band[band_of(lo).min(bands - 1)..=last] {
+            for band in &mut in_band[first..=last] {
                 band.push(t);
             }
         }
