@@ -149,7 +149,7 @@ pub mod fuzzing {
     use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};
     use fixshade_core::{
         Camera, Components, Culling, Frame, Lens, Light, Material, Mesh, Options, Precision,
-        ProjectedVertex, Rgb565, Rgb888, Scene, Shading,
+        ProjectedVertex, Rgb565, Rgb888, Scene, Shading, VertexSlot,
     };
 
     /// Reads numbers from bytes; zeros once they run out.
@@ -306,6 +306,19 @@ pub mod fuzzing {
         }
         let mut hits = vec![0u8; n];
         let _ = frame.count_coverage(y0..y1, &mut hits);
+        // A streaming frame, with a vertex cache of any size, gives the cached frame's band
+        // (the cache keeps no camera coordinates, so clipped triangles test that the clipper
+        // gets its corners transformed again).
+        let mut rows = vec![0u8; scratch_len];
+        if let Ok(streaming) = Frame::new_streaming(&scene, options, w, h, &mut rows) {
+            let mut cache = vec![VertexSlot::EMPTY; (b.u8() % 9) as usize];
+            let (mut c, mut d) = (vec![Rgb565::new(0, 0, 0); n], vec![0u32; n]);
+            let (mut cs, mut ds) = (c.clone(), d.clone());
+            let full = frame.render_band(y0..y1, &mut c, &mut d);
+            let band = streaming.render_band_with_cache(y0..y1, &mut cs, &mut ds, &mut cache);
+            assert_eq!(full.is_ok(), band.is_ok(), "{full:?} {band:?}");
+            assert!(c == cs && d == ds, "the streaming frame's pixels differ");
+        }
         true
     }
 
