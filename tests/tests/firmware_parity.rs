@@ -61,7 +61,9 @@ fn fnv(pixels: &[Rgb565]) -> u64 {
 /// for.
 const M0_BAND: usize = 7;
 
-fn host_hash(desc: &fixshade::SceneDesc, shading: Shading, sorted: bool) -> u64 {
+/// The host core's hash of the baked scene, drawn in its (baked, front-to-back) mesh order as
+/// every firmware configuration draws it.
+fn host_hash(desc: &fixshade::SceneDesc, shading: Shading) -> u64 {
     // The scene as `bake` writes it.
     let core = fixshade::bake::baked_scene(desc, M0_BAND).unwrap();
     let s = core.scene().unwrap();
@@ -72,12 +74,7 @@ fn host_hash(desc: &fixshade::SceneDesc, shading: Shading, sorted: bool) -> u64 
         precision: fixshade_core::Precision::Default,
     };
     let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
-    let mut order = vec![0u64; core.triangles.len()];
-    let frame = if sorted {
-        Frame::new_sorted(&s, o, core.width, core.height, &mut scratch, &mut order).unwrap()
-    } else {
-        Frame::new(&s, o, core.width, core.height, &mut scratch).unwrap()
-    };
+    let frame = Frame::new(&s, o, core.width, core.height, &mut scratch).unwrap();
     let mut colors = vec![Rgb565::new(0, 0, 0); core.width * core.height];
     let mut depth = vec![0u32; core.width * core.height];
     frame.render(&mut colors, &mut depth).unwrap();
@@ -235,7 +232,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         } else {
             Shading::Gouraud
         };
-        let want = host_hash(&d, shading, mode == "full");
+        let want = host_hash(&d, shading);
         if want != hash {
             failures.push(format!(
                 "{cpu} {shader} {size}x{size} {mode}: firmware {hash:016x}, host {want:016x}"

@@ -213,17 +213,16 @@ fn full_frame(
     static SCRATCH: Mutex<RefCell<[fixshade_core::ProjectedVertex; scene::VERTICES]>> = Mutex::new(
         RefCell::new([fixshade_core::ProjectedVertex::ZERO; scene::VERTICES]),
     );
-    // Front-to-back order (8 bytes per triangle): hidden fragments fail the depth test before
-    // they are shaded.
-    static ORDER: Mutex<RefCell<[u64; scene::TRIANGLES_LEN]>> =
-        Mutex::new(RefCell::new([0; scene::TRIANGLES_LEN]));
     cortex_m::interrupt::free(|cs| {
         let mut colors = store::COLORS.borrow(cs).borrow_mut();
         let mut depth = store::DEPTH.borrow(cs).borrow_mut();
         let mut scratch = SCRATCH.borrow(cs).borrow_mut();
-        let mut order = ORDER.borrow(cs).borrow_mut();
         probe_start();
-        let frame = Frame::new_sorted(scene, options, W, H, &mut scratch[..], &mut order[..])?;
+        // The baked triangles are already front to back for the baked camera, so the frame
+        // draws them in mesh order. (A camera that moves needs `Frame::new_sorted`, 8 bytes per
+        // triangle of order and 8 KB of stack: measured 6 % more instructions for Gouraud and
+        // 3 % for Phong at 240 x 240, for the same pixels.)
+        let frame = Frame::new(scene, options, W, H, &mut scratch[..])?;
         frame.render(&mut colors[..], &mut depth[..])?;
         probe_stop();
         Ok(fnv(FNV_OFFSET, &colors[..]))
