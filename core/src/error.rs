@@ -78,6 +78,13 @@ pub enum Error {
         /// The first vertex whose byte differs.
         vertex: usize,
     },
+    /// Triangle top row bytes given to
+    /// [`Frame::new_streaming_baked`](crate::Frame::new_streaming_baked) are not those of its
+    /// row bytes.
+    StaleTops {
+        /// The first triangle whose byte differs.
+        triangle: usize,
+    },
 }
 
 /// Names a buffer in [`Error::BufferSize`].
@@ -93,6 +100,8 @@ pub enum BufferKind {
     Normals,
     /// Triangle order scratch.
     Order,
+    /// Per-triangle top row bytes (see `Frame::new_streaming_baked`).
+    TriangleTops,
 }
 
 impl fmt::Display for BufferKind {
@@ -103,6 +112,7 @@ impl fmt::Display for BufferKind {
             BufferKind::Vertices => "vertex scratch buffer",
             BufferKind::Normals => "normal buffer",
             BufferKind::Order => "triangle order buffer",
+            BufferKind::TriangleTops => "triangle top row bytes",
         })
     }
 }
@@ -165,6 +175,10 @@ impl fmt::Display for Error {
             Error::StaleRows { vertex } => write!(
                 f,
                 "the row byte of vertex {vertex} is not this scene's, camera's and image size's (bake them again)"
+            ),
+            Error::StaleTops { triangle } => write!(
+                f,
+                "the top row byte of triangle {triangle} is not its corners' least row byte (bake them again)"
             ),
         }
     }

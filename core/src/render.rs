@@ -49,8 +49,16 @@ enum Vertices<'a> {
     /// One [`ProjectedVertex`] per mesh vertex, computed once per frame.
     Cached(&'a [ProjectedVertex]),
     /// One byte per vertex: its screen row group (row `>> shift`, 0..=254) or 255 when it needs
-    /// clipping; corners are transformed again by each band that reaches them.
-    Rows { rows: &'a [u8], shift: u32 },
+    /// clipping; corners are transformed again by each band that reaches them. With baked
+    /// `tops` (one byte per triangle: its corners' least group, or 255 when one needs clipping)
+    /// and `reach` (the largest group span of a triangle), the band walk skips most triangles
+    /// on their top byte alone; without them `tops` is empty.
+    Rows {
+        rows: &'a [u8],
+        shift: u32,
+        tops: &'a [u8],
+        reach: u8,
+    },
 }
 
 /// Row-group byte of a vertex that needs clipping (or lies beyond the last group).
@@ -60,6 +68,19 @@ const ROW_UNKNOWN: u8 = 255;
 const ABOVE: u8 = 1;
 /// After its last row group.
 const BELOW: u8 = 2;
+
+/// A triangle's top row byte and group span from its corners' row bytes: the least group and
+/// `max - min`, or (255, 0) when a corner needs clipping. Corner indices were checked by the
+/// mesh against the vertex count, which is `rows`' length.
+fn triangle_top<I: VertexIndex>(rows: &[u8], t: &[I; 3]) -> (u8, u8) {
+    let g = t.map(|i| rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN));
+    let (lo, hi) = (g[0].min(g[1]).min(g[2]), g[0].max(g[1]).max(g[2]));
+    if hi == ROW_UNKNOWN {
+        (ROW_UNKNOWN, 0)
+    } else {
+        (lo, hi - lo)
+    }
+}
 
 /// The row groups of an image `height` rows tall: groups of 2^shift rows, so that every group
 /// fits 0..=254.
@@ -154,45 +175,86 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         for (k, out) in rows.iter_mut().enumerate() {
             *out = frame.row_group(k, shift);
         }
-        frame.vertices = Vertices::Rows { rows, shift };
+        frame.vertices = Vertices::Rows {
+            rows,
+            shift,
+            tops: &[],
+            reach: 0,
+        };
         Ok(frame)
     }
 
     /// [`Frame::new_streaming`] from row bytes made before by [`Frame::row_groups`] for the
     /// same scene and image size, so that they can live in flash (`fixshade bake` writes them)
-    /// and the frame takes no RAM per vertex. Each byte is checked against its vertex, the same
-    /// work as computing it: bytes of another mesh, camera, lens or image size give
-    /// [`Error::StaleRows`], never a wrong image.
+    /// and the frame takes no RAM per vertex, and with each triangle's top row byte (`tops`,
+    /// from the same call), on which the band walk skips most triangles with one load. Each
+    /// byte is checked against its vertex or triangle, the same work as computing it: bytes of
+    /// another mesh, camera, lens or image size give [`Error::StaleRows`] or
+    /// [`Error::StaleTops`], never a wrong image.
     pub fn new_streaming_baked(
         scene: &'a Scene<'a, I>,
         options: Options,
         width: usize,
         height: usize,
         rows: &'a [u8],
+        tops: &'a [u8],
     ) -> Result<Self, Error> {
         let mut frame = Frame::check(scene, options, width, height, rows.len())?;
+        let triangles = scene.mesh.triangles();
+        if tops.len() != triangles.len() {
+            return Err(Error::BufferSize {
+                buffer: BufferKind::TriangleTops,
+                expected: triangles.len(),
+                actual: tops.len(),
+            });
+        }
         let shift = row_shift(height);
         if let Some(vertex) = (0..rows.len()).find(|&k| rows[k] != frame.row_group(k, shift)) {
             return Err(Error::StaleRows { vertex });
         }
-        frame.vertices = Vertices::Rows { rows, shift };
+        let mut reach = 0;
+        for (triangle, (t, &baked)) in triangles.iter().zip(tops).enumerate() {
+            let (top, span) = triangle_top(rows, t);
+            if top != baked {
+                return Err(Error::StaleTops { triangle });
+            }
+            reach = reach.max(span);
+        }
+        frame.vertices = Vertices::Rows {
+            rows,
+            shift,
+            tops,
+            reach,
+        };
         Ok(frame)
     }
 
-    /// The row bytes of a streaming frame of `scene` at `width x height` into `rows` (one per
-    /// vertex), for [`Frame::new_streaming_baked`]: each vertex's screen row shifted right by
-    /// the least count that keeps every row of the image within 254, or 255 for a vertex that
-    /// needs clipping.
+    /// The bytes of [`Frame::new_streaming_baked`] for `scene` at `width x height`: into
+    /// `rows` (one per vertex) each vertex's screen row shifted right by the least count that
+    /// keeps every row of the image within 254, or 255 for a vertex that needs clipping; into
+    /// `tops` (one per triangle) the least of its corners' bytes, or 255 when one of them is.
     pub fn row_groups(
         scene: &'a Scene<'a, I>,
         width: usize,
         height: usize,
         rows: &mut [u8],
+        tops: &mut [u8],
     ) -> Result<(), Error> {
         let frame = Frame::check(scene, Options::default(), width, height, rows.len())?;
+        let triangles = scene.mesh.triangles();
+        if tops.len() != triangles.len() {
+            return Err(Error::BufferSize {
+                buffer: BufferKind::TriangleTops,
+                expected: triangles.len(),
+                actual: tops.len(),
+            });
+        }
         let shift = row_shift(height);
         for (k, out) in rows.iter_mut().enumerate() {
             *out = frame.row_group(k, shift);
+        }
+        for (t, out) in triangles.iter().zip(tops) {
+            *out = triangle_top(rows, t).0;
         }
         Ok(())
     }
@@ -300,18 +362,31 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         v
     }
 
-    /// Where each row group lies against `band`, for [`next_reaching`]: [`ABOVE`] for groups
-    /// before the band's first, [`BELOW`] for those after its last (up to 254), 0 for the
-    /// band's own and for [`ROW_UNKNOWN`]. Only streaming frames walk with it.
-    fn band_sides(&self, band: &Range<Pixel>) -> [u8; 256] {
+    /// What [`next_reaching`] needs to walk a streaming frame for `band`; `None` for a cached
+    /// frame, which draws every triangle.
+    fn band_walk(&self, band: &Range<Pixel>) -> Option<BandWalk<'a>> {
+        let Vertices::Rows {
+            rows,
+            shift,
+            tops,
+            reach,
+        } = self.vertices
+        else {
+            return None;
+        };
+        let first = (band.start >> shift).min(254) as usize;
+        let last = ((band.end - 1) >> shift).min(254) as usize;
         let mut sides = [0; 256];
-        if let Vertices::Rows { shift, .. } = self.vertices {
-            let first = (band.start >> shift).min(254) as usize;
-            let last = ((band.end - 1) >> shift).min(254) as usize;
-            sides[..first].fill(ABOVE);
-            sides[last + 1..ROW_UNKNOWN as usize].fill(BELOW);
-        }
-        sides
+        sides[..first].fill(ABOVE);
+        sides[last + 1..ROW_UNKNOWN as usize].fill(BELOW);
+        Some(BandWalk {
+            rows,
+            sides,
+            first: first as u8,
+            last: last as u8,
+            tops,
+            reach,
+        })
     }
 
     /// Image width in pixels.
@@ -466,11 +541,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let width = self.width() as i64;
         let mesh = &self.scene.mesh;
         let triangles = mesh.triangles();
-        let sides = self.band_sides(&band);
+        let walk = self.band_walk(&band);
         let mut n = 0;
         while n < triangles.len() {
-            if let Vertices::Rows { rows, .. } = self.vertices {
-                n = next_reaching(triangles, rows, n, &sides);
+            if let Some(walk) = &walk {
+                n = next_reaching(triangles, n, walk);
             }
             // Mesh order, or the sorted order's low halves (triangle indices, below the count).
             let t = match self.order.get(n) {
@@ -733,28 +808,51 @@ fn corner_depths<const N: usize>(
     store_depths(rv, p, |k| (pv[k].inv_z >> (pv[k].z_exp as u32 - p)) as i32)
 }
 
-/// For a streaming frame (its vertices' row groups `rows`), the first triangle at or after
-/// `from` that can reach a band, or the triangle count; `sides` gives each group's side of the
-/// band (see [`Frame::band_sides`]). A small device walks every triangle for every band, so the
-/// walk is a loop of its own, never inlined into the per-triangle body (whose registers it
-/// would share). A corner in row `r` (the floor of its screen y) bounds the rows whose centres
-/// the triangle covers to `[r_min, r_max]`, so a triangle whose corners all lie on the same side
-/// of the band (the sides and-ed are nonzero) draws nothing there. A corner in the band or
-/// needing clipping (`ROW_UNKNOWN`) has side 0, so its triangles always pass.
+/// How a streaming frame's band walk tests triangles against one band (see
+/// [`next_reaching`]).
+struct BandWalk<'a> {
+    /// The frame's row bytes, one per vertex.
+    rows: &'a [u8],
+    /// Each row group's side of the band: [`ABOVE`] before its first group, [`BELOW`] after
+    /// its last (up to 254), 0 for the band's own groups and for [`ROW_UNKNOWN`].
+    sides: [u8; 256],
+    /// The band's first and last row groups.
+    first: u8,
+    last: u8,
+    /// Each triangle's top row byte, or empty (see [`Vertices::Rows`]).
+    tops: &'a [u8],
+    /// The largest group span of a triangle.
+    reach: u8,
+}
+
+/// For a streaming frame (its vertices' row groups in `walk`), the first triangle at or after
+/// `from` that can reach a band, or the triangle count. A small device walks every triangle for
+/// every band, so the walk is a loop of its own, never inlined into the per-triangle body
+/// (whose registers it would share). A corner in row `r` (the floor of its screen y) bounds the
+/// rows whose centres the triangle covers to `[r_min, r_max]`, so a triangle whose corners all
+/// lie on the same side of the band (their sides and-ed are nonzero) draws nothing there; a
+/// corner in the band or needing clipping (`ROW_UNKNOWN`) has side 0, so its triangles always
+/// pass. With top bytes, a triangle whose top group comes after the band's last, or whose top
+/// plus `reach` comes before the band's first, has all its corners on one side: it is passed
+/// over on that byte alone (a top of `ROW_UNKNOWN` always goes on to the corners).
 #[inline(never)]
-fn next_reaching<I: VertexIndex>(
-    triangles: &[[I; 3]],
-    rows: &[u8],
-    from: usize,
-    sides: &[u8; 256],
-) -> usize {
-    // Corner indices are below the vertex count (the mesh checks them), which is `rows`' length
-    // (the frame checks it): `get` never misses, and keeps the loop panic-free.
-    let side = |i: I| sides[rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN) as usize];
+fn next_reaching<I: VertexIndex>(triangles: &[[I; 3]], from: usize, walk: &BandWalk<'_>) -> usize {
+    // Corner indices are below the vertex count (the mesh checks them), which is the row bytes'
+    // length (the frame checks it): `get` never misses, and keeps the loop panic-free.
+    let rows = walk.rows;
+    let side = |i: I| walk.sides[rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN) as usize];
+    let reaches = |t: &[I; 3]| side(t[0]) & side(t[1]) & side(t[2]) == 0;
     let rest = triangles.get(from..).unwrap_or_default();
-    let skipped = rest
-        .iter()
-        .position(|t| side(t[0]) & side(t[1]) & side(t[2]) == 0);
+    let tops = walk.tops.get(from..).unwrap_or_default();
+    let skipped = if tops.len() == rest.len() && !rest.is_empty() {
+        // Groups are below 255, so top + reach fits u16.
+        let (first, last, reach) = (walk.first as u16, walk.last, walk.reach as u16);
+        rest.iter().zip(tops).position(|(t, &top)| {
+            (top == ROW_UNKNOWN || (top <= last && top as u16 + reach >= first)) && reaches(t)
+        })
+    } else {
+        rest.iter().position(reaches)
+    };
     from + skipped.unwrap_or(rest.len())
 }
 

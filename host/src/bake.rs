@@ -5,8 +5,8 @@
 //! are the values the device would compute): computing them on a device needs a 12-byte sum per
 //! vertex of scratch (60 KB for the course mesh), more than a 16 KiB part has. Triangles are
 //! written in the core's front-to-back order for the baked camera, and each vertex's row byte
-//! for a streaming frame is baked too (`ROWS`, checked by `Frame::new_streaming_baked`), so a
-//! small part keeps neither in RAM.
+//! for a streaming frame is baked too, with each triangle's top row byte (`ROWS` and `TOPS`,
+//! checked by `Frame::new_streaming_baked`), so a small part keeps none of them in RAM.
 
 use crate::convert::CoreScene;
 use crate::scene::{SceneDesc, SceneError};
@@ -90,18 +90,30 @@ pub fn bake(
     w(&mut o, "];\n");
     // The streaming frame's row bytes for this camera and size, so that they need no RAM.
     let mut rows = vec![0u8; s.positions.len()];
-    Frame::row_groups(&s.scene()?, s.width, s.height, &mut rows)
+    let mut tops = vec![0u8; s.triangles.len()];
+    Frame::row_groups(&s.scene()?, s.width, s.height, &mut rows, &mut tops)
         .map_err(|e| SceneError(format!("row groups: {e}")))?;
-    w(
+    let bytes = |o: &mut String, doc: &str, name: &str, len: &str, v: &[u8]| {
+        let _ = writeln!(
+            o,
+            "/// {doc} for `Frame::new_streaming_baked` at WIDTH x HEIGHT."
+        );
+        let _ = writeln!(o, "pub static {name}: [u8; {len}] = [");
+        for chunk in v.chunks(32) {
+            let line: Vec<String> = chunk.iter().map(|r| r.to_string()).collect();
+            let _ = writeln!(o, "{},", line.join(","));
+        }
+        o.push_str("];\n");
+    };
+    bytes(&mut o, "Each vertex's row byte", "ROWS", "VERTICES", &rows);
+    bytes(
         &mut o,
-        "/// Each vertex's row byte for `Frame::new_streaming_baked` at WIDTH x HEIGHT.\n",
+        "Each triangle's top row byte",
+        "TOPS",
+        "TRIANGLES_LEN",
+        &tops,
     );
-    let _ = writeln!(o, "pub static ROWS: [u8; VERTICES] = [");
-    for chunk in rows.chunks(32) {
-        let line: Vec<String> = chunk.iter().map(|r| r.to_string()).collect();
-        let _ = writeln!(o, "{},", line.join(","));
-    }
-    w(&mut o, "];\n\n");
+    w(&mut o, "\n");
     let (eye, target, up, near) = camera_inputs(desc, &s);
     let _ = writeln!(o, "pub const EYE: [i32; 3] = {eye:?};");
     let _ = writeln!(o, "pub const TARGET: [i32; 3] = {target:?};");
@@ -191,7 +203,7 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
         }
     }
     let index = if v <= 1 << 16 { 2 } else { 4 };
-    let flash = v * (12 + 6 + 6 + 1) + t * 3 * index + s.lights.len() * 32 + 64;
+    let flash = v * (12 + 6 + 6 + 1) + t * (3 * index + 1) + s.lights.len() * 32 + 64;
     let pv = std::mem::size_of::<ProjectedVertex>();
     let band = band_rows.clamp(1, h);
     let mut o = String::new();
@@ -212,7 +224,7 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
     );
     let _ = writeln!(
         o,
-        "flash for baked data: {flash} bytes (positions {}, normals {}, colours {}, indices {}, row bytes {v})",
+        "flash for baked data: {flash} bytes (positions {}, normals {}, colours {}, indices {}, row bytes {v}, top row bytes {t})",
         v * 12,
         v * 6,
         v * 6,

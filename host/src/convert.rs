@@ -184,8 +184,15 @@ impl CoreScene {
     pub fn number_vertices_by_first_use(&mut self, band_rows: usize) -> Result<(), SceneError> {
         let n = self.positions.len();
         let mut groups = vec![0u8; n];
-        Frame::row_groups(&self.scene()?, self.width, self.height, &mut groups)
-            .map_err(|e| SceneError(format!("row groups: {e}")))?;
+        let mut tops = vec![0u8; self.triangles.len()];
+        Frame::row_groups(
+            &self.scene()?,
+            self.width,
+            self.height,
+            &mut groups,
+            &mut tops,
+        )
+        .map_err(|e| SceneError(format!("row groups: {e}")))?;
         // The frame's row groups are rows >> shift, each within 0..=254; 255 marks a corner
         // that needs clipping, whose triangles the frame draws in every band.
         let shift = (0..).find(|&s| self.height >> s <= 254).unwrap_or(0);

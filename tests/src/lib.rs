@@ -318,6 +318,18 @@ pub mod fuzzing {
             let band = streaming.render_band_with_cache(y0..y1, &mut cs, &mut ds, &mut cache);
             assert_eq!(full.is_ok(), band.is_ok(), "{full:?} {band:?}");
             assert!(c == cs && d == ds, "the streaming frame's pixels differ");
+            // And from baked row and top bytes, whose walk skips on the top bytes.
+            let (mut baked_rows, mut tops) = (vec![0u8; scratch_len], vec![0u8; nt]);
+            if Frame::row_groups(&scene, w, h, &mut baked_rows, &mut tops).is_ok() {
+                let baked = Frame::new_streaming_baked(&scene, options, w, h, &baked_rows, &tops);
+                let baked = baked.expect("bytes from row_groups are accepted");
+                let band = baked.render_band_with_cache(y0..y1, &mut cs, &mut ds, &mut cache);
+                assert_eq!(full.is_ok(), band.is_ok(), "{full:?} {band:?}");
+                assert!(
+                    c == cs && d == ds,
+                    "the baked streaming frame's pixels differ"
+                );
+            }
         }
         true
     }

@@ -49,7 +49,8 @@ fn check(desc: &fixshade::SceneDesc) {
     let mut groups = vec![0u8; ordered.positions.len()];
     let s = ordered.scene().unwrap();
     let h = original.height;
-    fixshade_core::Frame::row_groups(&s, original.width, h, &mut groups).unwrap();
+    let mut tops = vec![0u8; ordered.triangles.len()];
+    fixshade_core::Frame::row_groups(&s, original.width, h, &mut groups, &mut tops).unwrap();
     assert!(!groups.contains(&255), "these scenes need no clipping");
     let shift = (0..).find(|&s| h >> s <= 254).unwrap();
     let band = (0..h.div_ceil(BAND))

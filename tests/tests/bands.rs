@@ -270,60 +270,84 @@ fn streaming_frames_clip_like_cached_frames() {
 }
 
 /// Baked row bytes (`Frame::row_groups`, then `Frame::new_streaming_baked`) give the streaming
-/// frame's pixels; bytes of another camera or image size, or one byte changed, are refused
-/// with the vertex named.
+/// frame's pixels at every band height, with the walk skipping triangles on their top bytes;
+/// bytes of another camera or image size, or one byte changed, are refused with the vertex or
+/// triangle named, and a wrong count of top bytes is a buffer size error.
 #[test]
 fn baked_rows_match_and_stale_rows_are_refused() {
-    let mut scene = fixshade::load::default_scene().unwrap();
-    scene.image = [120, 300];
-    let core = fixshade::CoreScene::from_desc(&scene).unwrap();
-    let s = core.scene().unwrap();
-    let (w, h) = (core.width, core.height);
-    let o = opts(
-        fixshade_core::Shading::Phong,
-        fixshade_core::Components::ALL,
-    );
-    let mut rows = vec![0u8; core.positions.len()];
-    Frame::row_groups(&s, w, h, &mut rows).unwrap();
-    let mut computed = vec![0u8; core.positions.len()];
-    let streaming = Frame::new_streaming(&s, o, w, h, &mut computed).unwrap();
-    let baked = Frame::new_streaming_baked(&s, o, w, h, &rows).unwrap();
-    let image = |f: &Frame<'_, u32>| {
-        let mut c = vec![Rgb565::new(0, 0, 0); w * 8];
-        let mut d = vec![0u32; w * 8];
-        let mut all = Vec::new();
-        for y in (0..h).step_by(8) {
-            let end = (y + 8).min(h);
-            let n = (end - y) * w;
-            f.render_band(y..end, &mut c[..n], &mut d[..n]).unwrap();
-            all.extend_from_slice(&c[..n]);
+    let mut scenes = vec![fixshade::load::default_scene().unwrap()];
+    scenes[0].image = [120, 300]; // row groups of two rows
+    if let Some(mut course) = course_scene() {
+        course.image = [240, 240];
+        scenes.push(course);
+    }
+    for scene in &scenes {
+        let core = fixshade::CoreScene::from_desc(scene).unwrap();
+        let s = core.scene().unwrap();
+        let (w, h) = (core.width, core.height);
+        let o = opts(
+            fixshade_core::Shading::Gouraud,
+            fixshade_core::Components::ALL,
+        );
+        let (nv, nt) = (core.positions.len(), core.triangles.len());
+        let (mut rows, mut tops) = (vec![0u8; nv], vec![0u8; nt]);
+        Frame::row_groups(&s, w, h, &mut rows, &mut tops).unwrap();
+        let mut computed = vec![0u8; nv];
+        let streaming = Frame::new_streaming(&s, o, w, h, &mut computed).unwrap();
+        let baked = Frame::new_streaming_baked(&s, o, w, h, &rows, &tops).unwrap();
+        let image = |f: &Frame<'_, u32>, band: usize| {
+            let mut c = vec![Rgb565::new(0, 0, 0); w * band];
+            let mut d = vec![0u32; w * band];
+            let mut all = Vec::new();
+            for y in (0..h).step_by(band) {
+                let end = (y + band).min(h);
+                let n = (end - y) * w;
+                f.render_band(y..end, &mut c[..n], &mut d[..n]).unwrap();
+                all.extend_from_slice(&c[..n]);
+            }
+            all
+        };
+        for band in [1, 3, 7, 8, 64] {
+            assert!(
+                image(&baked, band) == image(&streaming, band),
+                "{w}x{h}: baked rows, other pixels in bands of {band}"
+            );
         }
-        all
-    };
-    assert!(
-        image(&baked) == image(&streaming),
-        "baked rows, other pixels"
-    );
 
-    // Another image height moves the rows of the default scene's vertices.
-    let mut taller = vec![0u8; core.positions.len()];
-    Frame::row_groups(&s, w, h + 40, &mut taller).unwrap();
-    let first = taller.iter().zip(&rows).position(|(a, b)| a != b).unwrap();
-    assert_eq!(
-        Frame::new_streaming_baked(&s, o, w, h, &taller).unwrap_err(),
-        fixshade_core::Error::StaleRows { vertex: first }
-    );
-    let mut changed = rows.clone();
-    let k = changed.len() / 2;
-    changed[k] ^= 1;
-    let err = Frame::new_streaming_baked(&s, o, w, h, &changed).unwrap_err();
-    assert_eq!(err, fixshade_core::Error::StaleRows { vertex: k });
-    assert!(err.to_string().contains(&format!("vertex {k}")), "{err}");
-    // One byte too few is a buffer size error, as for every other buffer.
-    assert!(matches!(
-        Frame::new_streaming_baked(&s, o, w, h, &rows[1..]),
-        Err(fixshade_core::Error::BufferSize { .. })
-    ));
+        // Another image height moves the rows of the scene's vertices.
+        let (mut taller, mut taller_tops) = (vec![0u8; nv], vec![0u8; nt]);
+        Frame::row_groups(&s, w, h + 40, &mut taller, &mut taller_tops).unwrap();
+        let first = taller.iter().zip(&rows).position(|(a, b)| a != b).unwrap();
+        assert_eq!(
+            Frame::new_streaming_baked(&s, o, w, h, &taller, &tops).unwrap_err(),
+            fixshade_core::Error::StaleRows { vertex: first }
+        );
+        let mut changed = rows.clone();
+        let k = changed.len() / 2;
+        changed[k] ^= 1;
+        let err = Frame::new_streaming_baked(&s, o, w, h, &changed, &tops).unwrap_err();
+        assert_eq!(err, fixshade_core::Error::StaleRows { vertex: k });
+        assert!(err.to_string().contains(&format!("vertex {k}")), "{err}");
+        let mut changed = tops.clone();
+        let t = changed.len() / 3;
+        changed[t] = changed[t].wrapping_add(1);
+        let err = Frame::new_streaming_baked(&s, o, w, h, &rows, &changed).unwrap_err();
+        assert_eq!(err, fixshade_core::Error::StaleTops { triangle: t });
+        assert!(err.to_string().contains(&format!("triangle {t}")), "{err}");
+        // One byte too few is a buffer size error, as for every other buffer.
+        assert!(matches!(
+            Frame::new_streaming_baked(&s, o, w, h, &rows[1..], &tops),
+            Err(fixshade_core::Error::BufferSize { .. })
+        ));
+        assert_eq!(
+            Frame::new_streaming_baked(&s, o, w, h, &rows, &tops[1..]).unwrap_err(),
+            fixshade_core::Error::BufferSize {
+                buffer: fixshade_core::BufferKind::TriangleTops,
+                expected: nt,
+                actual: nt - 1
+            }
+        );
+    }
 }
 
 /// `bench --threads N` renders horizontal bands of one frame on N threads: the same pixels as

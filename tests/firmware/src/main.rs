@@ -161,8 +161,8 @@ fn main() -> ! {
     }
 }
 
-/// Band rendering from the baked row bytes (`scene::ROWS` in flash, checked by
-/// `Frame::new_streaming_baked`): no RAM per vertex, for small RAM.
+/// Band rendering from the baked row bytes (`scene::ROWS` and `scene::TOPS` in flash, checked
+/// by `Frame::new_streaming_baked`): no RAM per vertex, for small RAM.
 /// Never inlined, so that its buffers stay off `main`'s stack frame in full-frame builds.
 #[inline(never)]
 fn band_frame(
@@ -182,7 +182,7 @@ fn band_frame(
     // about 12 M instructions on the Cortex-M0.
     let mut hash = FNV_OFFSET;
     probe_start();
-    let frame = Frame::new_streaming_baked(scene, options, W, H, &scene::ROWS)?;
+    let frame = Frame::new_streaming_baked(scene, options, W, H, &scene::ROWS, &scene::TOPS)?;
     for pass in 0..2 {
         let mut y = 0;
         while y < H {
@@ -220,7 +220,7 @@ fn full_frame(
         probe_start();
         // The baked triangles are already front to back for the baked camera, so the frame
         // draws them in mesh order. (A camera that moves needs `Frame::new_sorted`, 8 bytes per
-        // triangle of order and 8 KB of stack: measured 6 % more instructions for Gouraud and
+        // triangle of order and 8 KB of stack: measured 5 % more instructions for Gouraud and
         // 3 % for Phong at 240 x 240, for the same pixels.)
         let frame = Frame::new(scene, options, W, H, &mut scratch[..])?;
         frame.render(&mut colors[..], &mut depth[..])?;
