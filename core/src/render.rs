@@ -82,6 +82,19 @@ fn triangle_top<I: VertexIndex>(rows: &[u8], t: &[I; 3]) -> (u8, u8) {
     }
 }
 
+/// Top row bytes must be one per triangle.
+fn check_tops(triangles: usize, tops: usize) -> Result<(), Error> {
+    if tops == triangles {
+        Ok(())
+    } else {
+        Err(Error::BufferSize {
+            buffer: BufferKind::TriangleTops,
+            expected: triangles,
+            actual: tops,
+        })
+    }
+}
+
 /// The row groups of an image `height` rows tall: groups of 2^shift rows, so that every group
 /// fits 0..=254.
 fn row_shift(height: usize) -> u32 {
@@ -201,13 +214,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     ) -> Result<Self, Error> {
         let mut frame = Frame::check(scene, options, width, height, rows.len())?;
         let triangles = scene.mesh.triangles();
-        if tops.len() != triangles.len() {
-            return Err(Error::BufferSize {
-                buffer: BufferKind::TriangleTops,
-                expected: triangles.len(),
-                actual: tops.len(),
-            });
-        }
+        check_tops(triangles.len(), tops.len())?;
         let shift = row_shift(height);
         if let Some(vertex) = (0..rows.len()).find(|&k| rows[k] != frame.row_group(k, shift)) {
             return Err(Error::StaleRows { vertex });
@@ -242,13 +249,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     ) -> Result<(), Error> {
         let frame = Frame::check(scene, Options::default(), width, height, rows.len())?;
         let triangles = scene.mesh.triangles();
-        if tops.len() != triangles.len() {
-            return Err(Error::BufferSize {
-                buffer: BufferKind::TriangleTops,
-                expected: triangles.len(),
-                actual: tops.len(),
-            });
-        }
+        check_tops(triangles.len(), tops.len())?;
         let shift = row_shift(height);
         for (k, out) in rows.iter_mut().enumerate() {
             *out = frame.row_group(k, shift);
