@@ -95,9 +95,15 @@ fn check_tops(triangles: usize, tops: usize) -> Result<(), Error> {
     }
 }
 
-/// The row groups of an image `height` rows tall: groups of 2^shift rows, so that every group
-/// fits 0..=254.
-fn row_shift(height: usize) -> u32 {
+/// The row groups of a streaming frame `height` rows tall (see [`Frame::row_groups`]): a
+/// vertex's row byte is its screen row shifted right by this count, the least that keeps every
+/// row of the image within 0..=254.
+///
+/// ```
+/// assert_eq!(fixshade_core::row_group_shift(240), 0);
+/// assert_eq!(fixshade_core::row_group_shift(512), 2);
+/// ```
+pub const fn row_group_shift(height: usize) -> u32 {
     let mut shift = 0;
     while (height >> shift) > 254 {
         shift += 1;
@@ -184,7 +190,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         rows: &'a mut [u8],
     ) -> Result<Self, Error> {
         let mut frame = Frame::check(scene, options, width, height, rows.len())?;
-        let shift = row_shift(height);
+        let shift = row_group_shift(height);
         for (k, out) in rows.iter_mut().enumerate() {
             *out = frame.row_group(k, shift);
         }
@@ -215,7 +221,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mut frame = Frame::check(scene, options, width, height, rows.len())?;
         let triangles = scene.mesh.triangles();
         check_tops(triangles.len(), tops.len())?;
-        let shift = row_shift(height);
+        let shift = row_group_shift(height);
         if let Some(vertex) = (0..rows.len()).find(|&k| rows[k] != frame.row_group(k, shift)) {
             return Err(Error::StaleRows { vertex });
         }
@@ -250,7 +256,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let frame = Frame::check(scene, Options::default(), width, height, rows.len())?;
         let triangles = scene.mesh.triangles();
         check_tops(triangles.len(), tops.len())?;
-        let shift = row_shift(height);
+        let shift = row_group_shift(height);
         for (k, out) in rows.iter_mut().enumerate() {
             *out = frame.row_group(k, shift);
         }

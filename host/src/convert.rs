@@ -195,7 +195,7 @@ impl CoreScene {
         .map_err(|e| SceneError(format!("row groups: {e}")))?;
         // The frame's row groups are rows >> shift, each within 0..=254; 255 marks a corner
         // that needs clipping, whose triangles the frame draws in every band.
-        let shift = (0..).find(|&s| self.height >> s <= 254).unwrap_or(0);
+        let shift = fixshade_core::row_group_shift(self.height);
         let band_rows = band_rows.clamp(1, self.height.max(1));
         let bands = self.height.div_ceil(band_rows);
         let band_of = |g: u8| ((g as usize) << shift) / band_rows;

@@ -52,7 +52,7 @@ fn check(desc: &fixshade::SceneDesc) {
     let mut tops = vec![0u8; ordered.triangles.len()];
     fixshade_core::Frame::row_groups(&s, original.width, h, &mut groups, &mut tops).unwrap();
     assert!(!groups.contains(&255), "these scenes need no clipping");
-    let shift = (0..).find(|&s| h >> s <= 254).unwrap();
+    let shift = fixshade_core::row_group_shift(h);
     let band = (0..h.div_ceil(BAND))
         .map(|b| {
             let (first, last) = ((b * BAND) >> shift, ((b * BAND + BAND).min(h) - 1) >> shift);

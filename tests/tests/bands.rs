@@ -134,6 +134,21 @@ fn bands_drive_a_draw_target() {
     assert!(display.pixels == full);
 }
 
+/// A cached frame of `s` and its whole image (colours, depth).
+fn cached_frame<'a>(
+    s: &'a fixshade_core::Scene<'a, u32>,
+    o: fixshade_core::Options,
+    w: usize,
+    h: usize,
+    scratch: &'a mut [ProjectedVertex],
+) -> (Frame<'a, u32>, Vec<Rgb565>, Vec<u32>) {
+    let frame = Frame::new(s, o, w, h, scratch).unwrap();
+    let mut colors = vec![Rgb565::new(0, 0, 0); w * h];
+    let mut depth = vec![0u32; w * h];
+    frame.render(&mut colors, &mut depth).unwrap();
+    (frame, colors, depth)
+}
+
 /// Streaming frames (one byte per vertex, corners transformed again per band) give the cached
 /// frame's pixels exactly, band by band, including images taller than 254 rows (row groups),
 /// with or without a vertex cache of any size (one cache shared by every band and frame, so a
@@ -153,10 +168,7 @@ fn streaming_frames_match_cached_frames() {
         for shading in SHADERS {
             let o = opts(shading, fixshade_core::Components::ALL);
             let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
-            let cached = Frame::new(&s, o, w, h, &mut scratch).unwrap();
-            let mut full = vec![Rgb565::new(0, 0, 0); w * h];
-            let mut depth = vec![0u32; w * h];
-            cached.render(&mut full, &mut depth).unwrap();
+            let (cached, full, mut depth) = cached_frame(&s, o, w, h, &mut scratch);
             // A cached frame ignores a vertex cache.
             let mut again = vec![Rgb565::new(0, 0, 0); w * h];
             cached
@@ -239,10 +251,7 @@ fn streaming_frames_clip_like_cached_frames() {
     for shading in SHADERS {
         let o = opts(shading, fixshade_core::Components::ALL);
         let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
-        let cached = Frame::new(&s, o, w, h, &mut scratch).unwrap();
-        let mut full = vec![Rgb565::new(0, 0, 0); w * h];
-        let mut depth = vec![0u32; w * h];
-        cached.render(&mut full, &mut depth).unwrap();
+        let (_, full, _) = cached_frame(&s, o, w, h, &mut scratch);
         let last_row = &full[(h - 1) * w..];
         assert!(
             last_row.iter().all(|&c| c != full[0]),
