@@ -85,6 +85,12 @@ pub enum Error {
         /// The first triangle whose byte differs.
         triangle: usize,
     },
+    /// The shading asked for is not built into this core (its cargo feature is off; see
+    /// [`Shading::is_built`](crate::Shading::is_built)).
+    ShadingLeftOut {
+        /// The shading asked for.
+        shading: crate::Shading,
+    },
 }
 
 /// Names a buffer in [`Error::BufferSize`].
@@ -179,6 +185,10 @@ impl fmt::Display for Error {
             Error::StaleTops { triangle } => write!(
                 f,
                 "the top row byte of triangle {triangle} is not its corners' least row byte (bake them again)"
+            ),
+            Error::ShadingLeftOut { shading } => write!(
+                f,
+                "{shading:?} shading is not built into this core (enable its cargo feature)"
             ),
         }
     }

@@ -63,6 +63,14 @@
 #![forbid(unsafe_code)]
 // Fixed-point loops walk several parallel arrays by index; iterator chains would hide that.
 #![allow(clippy::needless_range_loop)]
+// With one shading left out (cargo features), its code is unused, and is not linked.
+#![cfg_attr(
+    not(all(feature = "gouraud", feature = "phong")),
+    allow(dead_code, unused_imports)
+)]
+
+#[cfg(not(any(feature = "gouraud", feature = "phong")))]
+compile_error!("fixshade-core needs at least one shading: enable the feature `gouraud` or `phong`");
 
 pub mod camera;
 mod clip;

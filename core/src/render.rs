@@ -288,6 +288,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         height: usize,
         scratch_len: usize,
     ) -> Result<Self, Error> {
+        if !options.shading.is_built() {
+            return Err(Error::ShadingLeftOut {
+                shading: options.shading,
+            });
+        }
         let projection = Projection::new(&scene.lens, width, height)?;
         if scene.lights.len() > MAX_LIGHTS {
             return Err(Error::TooManyLights {
@@ -332,7 +337,10 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let camera = &self.scene.camera;
         let p = mesh.positions()[k];
         let mut out = project_vertex(camera, &self.projection, p);
+        // A frame holds only shadings built in (`check`): a left-out one's arm is cut, so its
+        // code is not linked, and the catch-all that stands for it is never taken.
         out.shade = match self.options.shading {
+            #[cfg(feature = "gouraud")]
             Shading::Gouraud => light_vertex(
                 &self.model,
                 camera.eye(),
@@ -340,7 +348,10 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 &mesh.normals()[k],
                 &mesh.colors()[k],
             ),
+            #[cfg(feature = "phong")]
             Shading::Phong => camera.rotate_q14(mesh.normals()[k].map(|c| c.to_bits() as i32)),
+            #[cfg(not(all(feature = "gouraud", feature = "phong")))]
+            _ => [0; 3],
         };
         out
     }
@@ -470,14 +481,15 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             rows: rows.start as Pixel..rows.end as Pixel,
         };
         let band = target.rows.clone();
-        let rays = self.projection.rays();
         let slots = match cache.len() {
             0 => 0,
             n => 1 << n.ilog2(),
         };
         let cache = &mut cache[..slots];
         cache.fill(VertexSlot::EMPTY);
+        // As in `vertex_stage`: only the shadings built in are drawn.
         match self.options.shading {
+            #[cfg(feature = "gouraud")]
             Shading::Gouraud => {
                 let gouraud = Gouraud;
                 let mut sink = Shade {
@@ -486,10 +498,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 };
                 self.draw::<3, 4, _>(band, GouraudAttrs, &mut sink, cache)
             }
+            #[cfg(feature = "phong")]
             Shading::Phong => {
                 let phong = Phong {
                     model: &self.model,
-                    rays,
+                    rays: self.projection.rays(),
                     precision: self.options.precision,
                 };
                 let mut sink = Shade {
@@ -498,6 +511,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 };
                 self.draw::<6, 7, _>(band, PhongAttrs, &mut sink, cache)
             }
+            #[cfg(not(all(feature = "gouraud", feature = "phong")))]
+            shading => return Err(Error::ShadingLeftOut { shading }),
         }
         Ok(())
     }
@@ -569,7 +584,12 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             let pv: [&ProjectedVertex; 3] = match self.vertices {
                 Vertices::Cached(v) => [&v[idx[0]], &v[idx[1]], &v[idx[2]]],
                 Vertices::Rows { .. } => {
-                    owned = idx.map(|i| self.streamed_vertex(i, cache));
+                    // Built in place: an array `map` here costs the M0 a copy per triangle.
+                    owned = [
+                        self.streamed_vertex(idx[0], cache),
+                        self.streamed_vertex(idx[1], cache),
+                        self.streamed_vertex(idx[2], cache),
+                    ];
                     [&owned[0], &owned[1], &owned[2]]
                 }
             };
@@ -1182,6 +1202,65 @@ impl Attributes<6> for PhongAttrs {
 mod tests {
     extern crate std;
     use super::*;
+
+    /// A frame is made for each shading built in (cargo features) and refused, by name, for
+    /// one left out, whose draw would otherwise be cut. CI runs this with each feature alone.
+    #[test]
+    fn frames_are_made_only_for_built_shadings() {
+        use crate::camera::DEFAULT_NEAR;
+        use fixed::types::{I2F14, U16F16, U4F12};
+        let positions = [[0, 0, 0], [1000, 0, 0], [0, 1000, 0]];
+        let normals = [[I2F14::ZERO, I2F14::ZERO, I2F14::ONE]; 3];
+        let colors = [[U4F12::ONE; 3]; 3];
+        let triangles = [[0u16, 1, 2]];
+        let mesh = Mesh::new(&positions, &normals, &colors, &triangles).unwrap();
+        let half = U16F16::from_num(0.5);
+        let scene = Scene {
+            mesh,
+            camera: Camera::look_at([300, 300, 3000], [300, 300, 0], [0, 1, 0], DEFAULT_NEAR)
+                .unwrap(),
+            lens: Lens {
+                focal: U16F16::ONE,
+                sensor_width: half,
+                sensor_height: half,
+            },
+            lights: &[],
+            material: Material {
+                ka: U16F16::ONE,
+                kd: half,
+                ks: half,
+                n: 8,
+                ambient: [U16F16::ONE; 3],
+            },
+            background: Rgb888::new(0, 0, 0),
+        };
+        let mut built = 0;
+        for shading in [Shading::Gouraud, Shading::Phong] {
+            let options = Options {
+                shading,
+                ..Options::default()
+            };
+            let mut scratch = [ProjectedVertex::default(); 3];
+            let frame = Frame::new(&scene, options, 8, 8, &mut scratch);
+            if shading.is_built() {
+                built += 1;
+                let frame = frame.unwrap();
+                let (mut colors, mut depth) = ([Rgb888::new(0, 0, 0); 64], [0u32; 64]);
+                frame.render_band(0..8, &mut colors, &mut depth).unwrap();
+                // The triangle covers the image's lower-left part: some pixels are lit.
+                assert!(
+                    colors.iter().any(|c| *c != Rgb888::new(0, 0, 0)),
+                    "{shading:?}"
+                );
+            } else {
+                assert_eq!(frame.unwrap_err(), Error::ShadingLeftOut { shading });
+            }
+        }
+        assert_eq!(
+            built,
+            cfg!(feature = "gouraud") as i32 + cfg!(feature = "phong") as i32
+        );
+    }
 
     /// Where `nearly_flat` lets a triangle take its attributes affinely, affine and
     /// perspective-correct interpolation differ by at most `slack / 2` units at every point

@@ -201,6 +201,23 @@ pub enum Shading {
     Phong,
 }
 
+impl Shading {
+    /// Whether this shading's code is built into the core: its cargo feature (`gouraud` or
+    /// `phong`, both on by default) is enabled. A frame is refused a shading left out
+    /// ([`Error::ShadingLeftOut`](crate::Error::ShadingLeftOut)).
+    ///
+    /// ```
+    /// use fixshade_core::Shading;
+    /// assert_eq!(Shading::Phong.is_built(), cfg!(feature = "phong"));
+    /// ```
+    pub const fn is_built(self) -> bool {
+        match self {
+            Shading::Gouraud => cfg!(feature = "gouraud"),
+            Shading::Phong => cfg!(feature = "phong"),
+        }
+    }
+}
+
 /// Which triangles are skipped before filling.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Culling {

@@ -138,27 +138,32 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
             )
             .unwrap();
         }
-        let (target, profile, machine, extra): (&str, &str, &[&str], &[&str]) =
-            if cpu == "cortex-m0" {
-                (
-                    "thumbv6m-none-eabi",
-                    "m0",
-                    &["-machine", "microbit", "-cpu", "cortex-m0"],
-                    &["--features", "m0"],
-                )
-            } else {
-                (
-                    "thumbv7m-none-eabi",
-                    "release",
-                    &["-machine", "mps2-an385", "-cpu", "cortex-m3"],
-                    &[],
-                )
-            };
+        let (target, profile, machine, m0): (&str, &str, &[&str], bool) = if cpu == "cortex-m0" {
+            (
+                "thumbv6m-none-eabi",
+                "m0",
+                &["-machine", "microbit", "-cpu", "cortex-m0"],
+                true,
+            )
+        } else {
+            (
+                "thumbv7m-none-eabi",
+                "release",
+                &["-machine", "mps2-an385", "-cpu", "cortex-m3"],
+                false,
+            )
+        };
         let target_dir = work.join(format!("target-{target}-{size}"));
         let status = Command::new(env!("CARGO"))
             .current_dir(&fw)
             .args(["build", "--profile", profile, "--quiet", "--target", target])
-            .args(extra)
+            // Only this configuration's shading is linked, as in a product.
+            .args(["--no-default-features", "--features"])
+            .arg(if m0 {
+                format!("{shader},m0")
+            } else {
+                shader.to_string()
+            })
             .env("FIXSHADE_BAKED", &baked)
             .env("FIXSHADE_CONFIG", format!("{shader},{mode}"))
             .env("CARGO_TARGET_DIR", &target_dir)
