@@ -1,6 +1,6 @@
 //! Stage 2: the look-at camera and the pinhole projection.
 
-use crate::fixmath::{div_i64_u32, mul_i64_i32, mul_wide, normalize_q30_i64, Divisor};
+use crate::fixmath::{div_i128, div_i64_u32, mul_i64_i32, mul_wide, normalize_q30_i64, Divisor};
 use crate::scene::{Lens, Position, MAX_COORD, MAX_IMAGE_DIM};
 use crate::Error;
 
@@ -327,9 +327,9 @@ impl Projection {
         let den = (c[2] as i128) << (16 - SUBPIXEL_BITS); // < 2^50
         let r = |a: i128| {
             if a >= 0 {
-                (a + den / 2) / den
+                div_i128(a + den / 2, den)
             } else {
-                -((-a + den / 2) / den)
+                -div_i128(-a + den / 2, den)
             }
         };
         let sx = r(self.kx as i128 * c[0] as i128) as i64; // within the guard band: < 2^26

@@ -8,6 +8,7 @@
 //! Clipping is rare, so it runs in `i128`.
 
 use crate::camera::Projection;
+use crate::fixmath::div_i128;
 use heapless::Vec;
 
 /// Fraction bits of polygon positions.
@@ -85,19 +86,22 @@ fn intersect(inside: &ClipVertex, outside: &ClipVertex, fi: i128, fo: i128) -> C
     let den = fi - fo;
     let sh = (128 - den.leading_zeros()).saturating_sub(66);
     let (fi, den) = (fi >> sh, (den >> sh).max(1));
-    let t = ((fi << T_FRACTION) / den).clamp(0, 1 << T_FRACTION); // [0, 2^60]
+    let t = div_i128(fi << T_FRACTION, den).clamp(0, 1 << T_FRACTION); // [0, 2^60]
 
-    // |b - a| < 2^48, t <= 2^60: products below 2^108.
-    let lerp = |a: i64, b: i64| -> i64 {
-        let d = b as i128 - a as i128;
-        (a as i128 + ((d * t + (1 << (T_FRACTION - 1))) >> T_FRACTION)) as i64
-    };
     let mut attrs = [0; CLIP_ATTRS];
     for k in 0..CLIP_ATTRS {
-        attrs[k] = lerp(inside.attrs[k] as i64, outside.attrs[k] as i64) as i32;
+        attrs[k] = lerp(inside.attrs[k] as i64, outside.attrs[k] as i64, t) as i32;
     }
     ClipVertex {
-        cam: [0, 1, 2].map(|k| lerp(inside.cam[k], outside.cam[k])),
+        cam: [0, 1, 2].map(|k| lerp(inside.cam[k], outside.cam[k], t)),
         attrs,
     }
+}
+
+/// `a + t (b - a)` rounded, for `t` in Q0.60 (`[0, 2^60]`) and `|b - a| < 2^48`: products below
+/// 2^108. Out of line: nine 128-bit products written inline would be a kilobyte of Thumb code.
+#[inline(never)]
+fn lerp(a: i64, b: i64, t: i128) -> i64 {
+    let d = b as i128 - a as i128;
+    (a as i128 + ((d * t + (1 << (T_FRACTION - 1))) >> T_FRACTION)) as i64
 }

@@ -359,6 +359,15 @@ pub fn mul_u32_wide_narrow(a: u32, b: u32) -> u64 {
     ((hi as u64) << 32) | lo as u64
 }
 
+/// `n / d` for `i128` (truncating; `d` nonzero and the quotient representable), out of line.
+/// A 32-bit target has no 128-bit division routine, so the compiler writes the whole long
+/// division inline at each use (about 1.5 KB of Thumb code apiece); the rare paths that need it
+/// (clipping, projecting a clipped vertex, a clipped corner's depth) share this one copy.
+#[inline(never)]
+pub(crate) fn div_i128(n: i128, d: i128) -> i128 {
+    n / d
+}
+
 /// `floor(n / d)` for `d > 0`, exact. Every division of the render path is a 64-bit dividend
 /// over a divisor below 2^32, so this one helper serves them all: on 64-bit targets it is the
 /// native division; on 32-bit ones (Cortex-M) it is [`div_u64_u32_narrow`], two or three 32-bit

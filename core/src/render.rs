@@ -3,7 +3,7 @@
 
 use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
-use crate::fixmath::{bit_length, div_u64_u32, mul_u32_wide, mul_wide, shl_u64, shr_i64};
+use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide, shl_u64, shr_i64};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{
@@ -774,7 +774,10 @@ fn depth_value(z: i64, p: u32) -> i64 {
     if z & ((1 << CAM_FRACTION) - 1) == 0 && (1..1 << 32).contains(&whole) {
         div_u64_u32((DEPTH_ONE as u64) << p, whole as u32) as i64 // < 2^61
     } else {
-        (((DEPTH_ONE as i128) << (p + CAM_FRACTION)) / (z as i128).max(1)) as i64
+        div_i128(
+            (DEPTH_ONE as i128) << (p + CAM_FRACTION),
+            (z as i128).max(1),
+        ) as i64
     }
 }
 
