@@ -80,9 +80,7 @@ impl Camera {
     /// runs in `i128` (`|p - eye| < 2^62`, basis Q1.30: products below 2^92).
     pub(crate) fn light_in_camera(&self, p: [i64; 3]) -> ([i32; 3], i32) {
         let q = [0, 1, 2].map(|k| p[k] as i128 - self.eye[k] as i128);
-        let c = self
-            .basis
-            .map(|row| row[0] as i128 * q[0] + row[1] as i128 * q[1] + row[2] as i128 * q[2]);
+        let c = self.basis.map(|row| dot_i128(row, q));
         let m = c.iter().map(|v| v.unsigned_abs()).max().unwrap_or(0);
         if m == 0 {
             return ([0; 3], 0);
@@ -213,6 +211,9 @@ impl Projection {
     }
 
     /// [`Projection::plane_values`] of a Q.16 point (`|c| < 2^46`), in `i128` (below 2^78).
+    /// For the clipper only: out of line (its 128-bit products, inline at each use, were
+    /// half a kilobyte of Thumb code apiece).
+    #[inline(never)]
     pub(crate) fn plane_values_q16(&self, c: [i64; 3], near: i32) -> [i128; 5] {
         let (x, y, z) = (c[0] as i128, c[1] as i128, c[2] as i128);
         let gz = ((GUARD_BAND as i128) << 16) * z;
@@ -338,6 +339,13 @@ impl Projection {
         let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
         [(cx + sx) as i32, (cy - sy) as i32]
     }
+}
+
+/// `row . q` in `i128` (a basis row, Q1.30, and `|q| < 2^62`: below 2^94), out of line: the
+/// three rows' 128-bit products written inline were 1.6 KB of Thumb code for once-a-frame work.
+#[inline(never)]
+fn dot_i128(row: [i32; 3], q: [i128; 3]) -> i128 {
+    row[0] as i128 * q[0] + row[1] as i128 * q[1] + row[2] as i128 * q[2]
 }
 
 #[cfg(test)]

@@ -194,9 +194,10 @@ pub fn normalize_q30_i64(v: [i64; 3]) -> Option<[i32; 3]> {
     let shift = b - 30; // bring the largest component to [2^29, 2^30)
     let scale = |a: i64| -> i64 {
         if shift > 0 {
-            // Round to nearest; the result stays below 2^30 in magnitude (m < 2^b).
-            let h = 1i128 << (shift - 1);
-            (((a as i128) + h) >> shift) as i64
+            // Round to nearest (half up): floor((a + 2^(shift-1)) / 2^shift) is the floor of
+            // a / 2^shift plus the bit below it, with no sum to overflow. The result stays below
+            // 2^30 in magnitude (m < 2^b).
+            (a >> shift) + ((a >> (shift - 1)) & 1)
         } else {
             a << (-shift) // |a| < 2^b, so |a| << (30 - b) < 2^30
         }

@@ -675,26 +675,23 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         if poly.len() < 3 {
             return;
         }
-        let mut rv: heapless::Vec<RasterVertex<N>, { crate::clip::MAX_POLYGON }> =
-            heapless::Vec::new();
-        let mut z: heapless::Vec<i64, { crate::clip::MAX_POLYGON }> = heapless::Vec::new();
-        let mut attrs_k: heapless::Vec<[i32; K], { crate::clip::MAX_POLYGON }> =
-            heapless::Vec::new();
-        for v in poly.iter() {
+        let n = poly.len(); // 3..=MAX_POLYGON
+        let mut rv = [RasterVertex {
+            x: 0,
+            y: 0,
+            values: [0; N],
+        }; crate::clip::MAX_POLYGON];
+        let mut z = [0i64; crate::clip::MAX_POLYGON];
+        let mut attrs_k = [[0; K]; crate::clip::MAX_POLYGON];
+        for (k, v) in poly.iter().enumerate() {
             let s = self.projection.project_q16(v.cam);
-            // Capacities equal the polygon's: the pushes cannot fail.
-            let _ = rv.push(RasterVertex {
-                x: s[0],
-                y: s[1],
-                values: [0; N],
-            });
-            let _ = z.push(v.cam[2]);
-            let mut a = [0; K];
-            a.copy_from_slice(&v.attrs[..K]);
-            let _ = attrs_k.push(a);
+            (rv[k].x, rv[k].y) = (s[0], s[1]);
+            z[k] = v.cam[2];
+            attrs_k[k].copy_from_slice(&v.attrs[..K]);
         }
-        let depth = depth_values(&mut rv, &z);
-        let scale = self.attribute_values(&mut rv, &attrs_k, depth, slack);
+        let (rv, z, attrs_k) = (&mut rv[..n], &z[..n], &attrs_k[..n]);
+        let depth = depth_values(rv, z);
+        let scale = self.attribute_values(rv, attrs_k, depth, slack);
         // Culling by the polygon's orientation on screen (its area is the fan's sum).
         let fan = |i: usize| [rv[0], rv[i], rv[i + 1]];
         if self.options.culling == Culling::BackFaces {
