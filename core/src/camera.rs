@@ -86,13 +86,7 @@ impl Camera {
             return ([0; 3], 0);
         }
         let sh = (128 - m.leading_zeros()) as i32 - 30; // bring the top bit to 2^29
-        let v = c.map(|v| {
-            if sh >= 0 {
-                (v >> sh) as i32
-            } else {
-                (v << -sh) as i32
-            }
-        });
+        let v = c.map(|v| top_bits(v, sh));
         // c carries the basis's 2^30: the point is c 2^-30 = v 2^(sh - 30).
         (v, sh - 30)
     }
@@ -338,6 +332,17 @@ impl Projection {
         let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
         let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
         [(cx + sx) as i32, (cy - sy) as i32]
+    }
+}
+
+/// `v 2^-sh` as an `i32` (`|v| < 2^94`, `sh` its bit length minus 31 at most, so the result
+/// fits), out of line for the same reason as [`dot_i128`].
+#[inline(never)]
+fn top_bits(v: i128, sh: i32) -> i32 {
+    if sh >= 0 {
+        (v >> sh) as i32
+    } else {
+        (v << -sh) as i32
     }
 }
 

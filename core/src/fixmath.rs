@@ -106,18 +106,19 @@ const RSQRT_SEED: [u32; 192] = {
 /// 1..=u64::MAX. Returns `None` for `s == 0`.
 #[inline]
 pub fn rsqrt(s: u64) -> Option<(u32, u32)> {
-    rsqrt_steps::<2>(s)
+    rsqrt_steps(s, 2)
 }
 
 /// [`rsqrt`] with one Newton step: relative error below 2^-15 (measured 2.3e-5), enough
 /// for unit vectors in Q1.15, at about two thirds of the cost.
 #[inline]
 pub fn rsqrt_fast(s: u64) -> Option<(u32, u32)> {
-    rsqrt_steps::<1>(s)
+    rsqrt_steps(s, 1)
 }
 
+/// [`rsqrt`] with `steps` Newton steps (0 to 2) from the table's seed.
 #[inline]
-fn rsqrt_steps<const STEPS: u32>(s: u64) -> Option<(u32, u32)> {
+fn rsqrt_steps(s: u64, steps: u32) -> Option<(u32, u32)> {
     if s == 0 {
         return None;
     }
@@ -130,7 +131,7 @@ fn rsqrt_steps<const STEPS: u32>(s: u64) -> Option<(u32, u32)> {
     // Every factor below is below 2^32 (y stays within a few units of the true value, at most
     // 2^31), so each product is one 32 x 32-bit multiply on a Cortex-M3.
     let mul = |a: u64, b: u64| mul_u32_wide(a as u32, b as u32);
-    while step < STEPS {
+    while step < steps {
         // y2 = y^2 in Q2.30 (below 2^32 + small).
         let y2 = mul(y, y) >> 30;
         // t = x y^2 in Q.30, about 2^30 (x < 2^30).
@@ -154,20 +155,22 @@ pub const UNIT15: i32 = 1 << 15;
 /// last step plus [`rsqrt_fast`]'s 2^-15.4; bound checked: 1.5).
 #[inline]
 pub fn normalize_q15(v: [i32; 3]) -> Option<[i32; 3]> {
-    normalize_q15_steps::<1>(v)
+    normalize_q15_steps(v, 1)
 }
 
 /// [`normalize_q15`] from the table seed alone (error up to 2^-8 per component, measured
 /// 3.8e-3; used by `Precision::Fast`).
 #[inline]
 pub fn normalize_q15_coarse(v: [i32; 3]) -> Option<[i32; 3]> {
-    normalize_q15_steps::<0>(v)
+    normalize_q15_steps(v, 0)
 }
 
+/// [`normalize_q15`] with `steps` Newton steps (1), or none ([`normalize_q15_coarse`], 0). A
+/// count chosen at run time (the frame's precision) keeps one copy of the code.
 #[inline]
-fn normalize_q15_steps<const STEPS: u32>(v: [i32; 3]) -> Option<[i32; 3]> {
+pub(crate) fn normalize_q15_steps(v: [i32; 3], steps: u32) -> Option<[i32; 3]> {
     let s = mul_wide(v[0], v[0]) as u64 + mul_wide(v[1], v[1]) as u64 + mul_wide(v[2], v[2]) as u64;
-    let (y, e) = rsqrt_steps::<STEPS>(s)?;
+    let (y, e) = rsqrt_steps(s, steps)?;
     // v_i * y * 2^-e is the unit component; in Q1.15 that is (v_i * y) >> (e - 15).
     // |v_i| <= 2^31 and y <= 2^31 + small, so the product is below 2^63. e - 15 is in 16..=47.
     let sh = e - 15;
@@ -206,13 +209,17 @@ pub fn normalize_q30_i64(v: [i64; 3]) -> Option<[i32; 3]> {
     // |w_i| <= 2^30, so the sum of squares is at most 3 * 2^60 < 2^62.
     let s = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) as u64;
     let len = isqrt_u64(s) as i64; // >= 2^29 - 1
-    let c = |a: i64| -> i32 {
-        // (a << 30) / len, rounded: |a << 30| <= 2^60.
-        let num = a << 30;
-        let q = (num + num.signum() * (len / 2)) / len;
-        q as i32
-    };
-    Some([c(w[0]), c(w[1]), c(w[2])])
+    Some(w.map(|a| unit_q30(a, len)))
+}
+
+/// `(a << 30) / len` rounded half away from zero (`|a| <= 2^30`, so `|a << 30| <= 2^60`, and
+/// `len >= 2^29 - 1`): one component of [`normalize_q30_i64`]. Out of line: once a frame on a
+/// device (the camera basis), where its 64-bit division written three times was half a
+/// kilobyte of Thumb code.
+#[inline(never)]
+fn unit_q30(a: i64, len: i64) -> i32 {
+    let num = a << 30;
+    ((num + num.signum() * (len / 2)) / len) as i32
 }
 
 /// `x^n` for `x` in Q1.30 with `0 <= x <= 2^30` (that is, [0, 1]) and any whole `n`, by repeated
@@ -360,13 +367,48 @@ pub fn mul_u32_wide_narrow(a: u32, b: u32) -> u64 {
     ((hi as u64) << 32) | lo as u64
 }
 
-/// `n / d` for `i128` (truncating; `d` nonzero and the quotient representable), out of line.
-/// A 32-bit target has no 128-bit division routine, so the compiler writes the whole long
-/// division inline at each use (about 1.5 KB of Thumb code apiece); the rare paths that need it
-/// (clipping, projecting a clipped vertex, a clipped corner's depth) share this one copy.
+/// `n / d` for `i128`, truncating like `/` (`d` nonzero, `n` not `i128::MIN`), out of line: the
+/// native division on 64-bit targets, [`div_i128_narrow`] on 32-bit ones. Those have no 128-bit
+/// division routine, so the compiler writes a whole long division inline at each `/` (about
+/// 1.5 KB of Thumb code apiece, a kilobyte even alone). The rare paths that need one (clipping,
+/// projecting a clipped vertex, a clipped corner's depth) share this one. The same quotient on
+/// every target.
 #[inline(never)]
-pub(crate) fn div_i128(n: i128, d: i128) -> i128 {
-    n / d
+pub fn div_i128(n: i128, d: i128) -> i128 {
+    #[cfg(target_pointer_width = "64")]
+    {
+        n / d
+    }
+    #[cfg(not(target_pointer_width = "64"))]
+    {
+        div_i128_narrow(n, d)
+    }
+}
+
+/// [`div_i128`] by a shift-and-subtract division of the magnitudes, one quotient bit a step, as
+/// short as a division can be written (any target; tested against `/`).
+pub fn div_i128_narrow(n: i128, d: i128) -> i128 {
+    let q = div_u128(n.unsigned_abs(), d.unsigned_abs()) as i128; // below 2^127
+    if (n < 0) != (d < 0) {
+        -q
+    } else {
+        q
+    }
+}
+
+/// `n / d` for `d > 0`: long division one bit a step, the dividend's bits shifted out of its
+/// top into the remainder as the quotient's bits shift in at its bottom.
+fn div_u128(mut n: u128, d: u128) -> u128 {
+    let mut r = 0u128; // below d
+    for _ in 0..128 {
+        r = (r << 1) | (n >> 127); // below 2 d <= 2^128 (d is an i128's magnitude)
+        n <<= 1;
+        if r >= d {
+            r -= d;
+            n |= 1;
+        }
+    }
+    n
 }
 
 /// `floor(n / d)` for `d > 0`, exact. Every division of the render path is a 64-bit dividend
@@ -847,6 +889,43 @@ mod tests {
         std::println!("normalize_q15 worst error {worst} units of 2^-15");
         assert!(worst <= 1.5, "worst {worst}");
         assert!(normalize_q15([0, 0, 0]).is_none());
+    }
+
+    /// The 32-bit targets' 128-bit division gives `/`'s quotient: at the ends of the range, for
+    /// every sign, and over random operands of every pair of bit lengths.
+    #[test]
+    fn div_i128_narrow_matches_native_division() {
+        let ends = [
+            1,
+            2,
+            3,
+            7,
+            1 << 64,
+            (1 << 64) - 1,
+            i128::MAX,
+            i128::MAX - 1,
+            i128::MIN + 1,
+        ];
+        for &a in &ends {
+            for &b in &ends {
+                for (n, d) in [(a, b), (-a, b), (a, -b), (-a, -b), (0, b)] {
+                    assert_eq!(div_i128_narrow(n, d), n / d, "{n} / {d}");
+                }
+            }
+            assert_eq!(div_i128_narrow(a, i128::MIN), 0);
+        }
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut wide = || ((next() as u128) << 64 | next() as u128) as i128;
+        for case in 0..200_000u32 {
+            // Magnitudes below 2^(bits) for bit lengths 1..=127, both signs.
+            let (bn, bd) = (1 + case % 127, 1 + (case / 127) % 127);
+            let n = wide() >> (128 - bn);
+            let d = wide() >> (128 - bd);
+            if d == 0 {
+                continue;
+            }
+            assert_eq!(div_i128_narrow(n, d), n / d, "{n} / {d}");
+        }
     }
 
     #[test]

@@ -6,7 +6,7 @@
 //! cancels; colours and Gouraud intensities are divided by `d / 2^s`.
 
 use crate::camera::RAY_FRACTION;
-use crate::fixmath::{mul_i64_i32, mul_wide, normalize_q15, normalize_q15_coarse, shr_i64};
+use crate::fixmath::{mul_i64_i32, mul_wide, normalize_q15_steps, shr_i64};
 use crate::light::{to_u8, LightModel};
 use crate::raster::PLANE_FRACTION;
 use crate::render::Scale;
@@ -77,14 +77,9 @@ pub(crate) fn phong(
     model: &LightModel,
     precision: Precision,
 ) -> [u8; 3] {
-    let unit = |v: [i32; 3]| {
-        if precision == Precision::Default {
-            normalize_q15(v)
-        } else {
-            normalize_q15_coarse(v)
-        }
-        .unwrap_or([0; 3])
-    };
+    // One Newton step at the default precision, the table's seed alone otherwise.
+    let steps = (precision == Precision::Default) as u32;
+    let unit = |v: [i32; 3]| normalize_q15_steps(v, steps).unwrap_or([0; 3]);
     let n = unit([value(acc, 1), value(acc, 2), value(acc, 3)]);
     let color = attributes(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
     let exp = scale.depth_exp;

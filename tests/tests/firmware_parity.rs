@@ -95,6 +95,34 @@ fn symbol(elf: &Path, name: &str) -> String {
     format!("0x{}", line.split_whitespace().next().unwrap())
 }
 
+/// Bytes of code of the core's own functions in `elf` (the render path's code, with what is
+/// inlined into them; not the library's memory and division routines they call, nor the
+/// firmware's printing), or `None` without a symbol tool.
+fn core_code_bytes(elf: &Path) -> Option<u64> {
+    let out = Command::new("llvm-nm")
+        .args(["-S", "-C"])
+        .arg(elf)
+        .output()
+        .or_else(|_| {
+            Command::new("arm-none-eabi-nm")
+                .args(["-S", "-C"])
+                .arg(elf)
+                .output()
+        })
+        .ok()?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let code = text.lines().filter_map(|l| {
+        // address, size, kind, name
+        let mut f = l.splitn(4, ' ');
+        let (_, size, kind, name) = (f.next()?, f.next()?, f.next()?, f.next()?);
+        let is_code = matches!(kind, "t" | "T") && name.contains("fixshade_core");
+        is_code
+            .then(|| u64::from_str_radix(size, 16).ok())
+            .flatten()
+    });
+    Some(code.sum())
+}
+
 #[test]
 fn firmware_matches_host_on_cortex_m0_and_m3() {
     let Some(npz) = fixshade_tests::shared_scene("h3.npz") else {
@@ -231,7 +259,11 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
                     .join(" ")
             })
             .unwrap_or_default();
-        println!("{line} instructions={insns}   (stack {stack} bytes; text data bss: {sizes})");
+        let core = core_code_bytes(&elf).map_or("?".into(), |b| b.to_string());
+        println!(
+            "{line} instructions={insns}   (stack {stack} bytes; text data bss: {sizes}; \
+             the core's code {core} bytes)"
+        );
         let shading = if shader == "phong" {
             Shading::Phong
         } else {
