@@ -95,32 +95,56 @@ fn symbol(elf: &Path, name: &str) -> String {
     format!("0x{}", line.split_whitespace().next().unwrap())
 }
 
-/// Bytes of code of the core's own functions in `elf` (the render path's code, with what is
-/// inlined into them; not the library's memory and division routines they call, nor the
-/// firmware's printing), or `None` without a symbol tool.
-fn core_code_bytes(elf: &Path) -> Option<u64> {
-    let out = Command::new("llvm-nm")
-        .args(["-S", "-C"])
+/// The issue's ceiling for the render path's code on the Cortex-M3: 24 KiB.
+const M3_CODE_BUDGET: u64 = 24 * 1024;
+
+/// Bytes of machine code in `elf` that come from the core's sources (`core_src`), wherever the
+/// compiler inlined it (the render path, its setup and its error messages; not the library's
+/// memory and division routines, nor the firmware's own printing), from the line tables
+/// (`debug = 1`); `None` without `llvm-objdump` and `llvm-symbolizer`.
+fn core_code_bytes(elf: &Path, core_src: &Path) -> Option<u64> {
+    // The core's own sources, not the standard library's `core` (also ".../core/src/").
+    let core_src = format!("{}/", core_src.canonicalize().ok()?.display());
+    let dis = Command::new("llvm-objdump")
+        .args(["-d", "--no-show-raw-insn"])
         .arg(elf)
         .output()
-        .or_else(|_| {
-            Command::new("arm-none-eabi-nm")
-                .args(["-S", "-C"])
-                .arg(elf)
-                .output()
-        })
         .ok()?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    let code = text.lines().filter_map(|l| {
-        // address, size, kind, name
-        let mut f = l.splitn(4, ' ');
-        let (_, size, kind, name) = (f.next()?, f.next()?, f.next()?, f.next()?);
-        let is_code = matches!(kind, "t" | "T") && name.contains("fixshade_core");
-        is_code
-            .then(|| u64::from_str_radix(size, 16).ok())
-            .flatten()
+    // Instruction lines: "    1a2c:      \tadds r0, #1".
+    let addrs: Vec<u64> = String::from_utf8_lossy(&dis.stdout)
+        .lines()
+        .filter_map(|l| {
+            let (a, rest) = l.trim_start().split_once(':')?;
+            (l.starts_with(' ') && !rest.is_empty()).then(|| u64::from_str_radix(a, 16).ok())?
+        })
+        .collect();
+    let mut child = Command::new("llvm-symbolizer")
+        .args(["--inlining", "--obj"])
+        .arg(elf)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .ok()?;
+    let input: String = addrs.iter().map(|a| format!("0x{a:x}\n")).collect();
+    let mut stdin = child.stdin.take()?;
+    let writer = std::thread::spawn(move || {
+        use std::io::Write;
+        stdin.write_all(input.as_bytes())
     });
-    Some(code.sum())
+    let out = child.wait_with_output().ok()?;
+    writer.join().ok()?.ok()?;
+    // One block per address (function and location lines, innermost inlined frame first).
+    let text = String::from_utf8_lossy(&out.stdout);
+    let blocks = text.split("\n\n");
+    let mut bytes = 0;
+    for (k, block) in blocks.enumerate().take(addrs.len()) {
+        // Thumb instructions are 2 or 4 bytes; a gap before the next symbol counts as one.
+        let size = addrs.get(k + 1).map_or(2, |n| (n - addrs[k]).min(4));
+        if block.lines().any(|l| l.starts_with(&core_src)) {
+            bytes += size;
+        }
+    }
+    Some(bytes)
 }
 
 #[test]
@@ -259,11 +283,22 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
                     .join(" ")
             })
             .unwrap_or_default();
-        let core = core_code_bytes(&elf).map_or("?".into(), |b| b.to_string());
+        let core = core_code_bytes(&elf, &root.join("core/src"));
         println!(
             "{line} instructions={insns}   (stack {stack} bytes; text data bss: {sizes}; \
-             the core's code {core} bytes)"
+             the core's code {} bytes)",
+            core.map_or("?".into(), |b| b.to_string())
         );
+        // The issue's code budget for the render path on the Cortex-M3, one shading linked.
+        match core {
+            _ if cpu != "cortex-m3" => {}
+            Some(bytes) if bytes <= M3_CODE_BUDGET => {}
+            Some(bytes) => failures.push(format!(
+                "{cpu} {shader} {size}x{size}: the core's code is {bytes} bytes, over the \
+                 {M3_CODE_BUDGET}-byte budget"
+            )),
+            None => failures.push("llvm-objdump and llvm-symbolizer measure the code".into()),
+        }
         let shading = if shader == "phong" {
             Shading::Phong
         } else {
@@ -279,6 +314,6 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
     let _ = std::fs::remove_dir_all(&work);
     assert!(
         failures.is_empty(),
-        "firmware differs from host: {failures:?}"
+        "firmware differs from host or from its budget: {failures:?}"
     );
 }

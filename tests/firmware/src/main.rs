@@ -16,6 +16,80 @@ mod scene {
 }
 
 const CONFIG: &str = env!("FIXSHADE_CONFIG");
+
+/// `CONFIG` read at build time, so that the configuration's code alone is linked (a full-frame
+/// build has no band code, and the reverse) and a malformed `FIXSHADE_CONFIG` fails the build.
+mod config {
+    const fn comma(c: &[u8]) -> usize {
+        let mut i = 0;
+        while i < c.len() && c[i] != b',' {
+            i += 1;
+        }
+        i
+    }
+
+    const fn eq(a: &[u8], b: &[u8]) -> bool {
+        if a.len() != b.len() {
+            return false;
+        }
+        let mut i = 0;
+        while i < a.len() {
+            if a[i] != b[i] {
+                return false;
+            }
+            i += 1;
+        }
+        true
+    }
+
+    /// `K` of a `band:K` mode (1 to 99), `None` for `full`.
+    const fn band_rows(m: &[u8]) -> Option<usize> {
+        if eq(m, b"full") {
+            return None;
+        }
+        let prefix = b"band:";
+        let ok = m.len() > prefix.len() && m.len() <= prefix.len() + 2;
+        let mut i = 0;
+        while ok && i < prefix.len() {
+            assert!(
+                m[i] == prefix[i],
+                "FIXSHADE_CONFIG: the mode is full or band:K"
+            );
+            i += 1;
+        }
+        assert!(
+            ok,
+            "FIXSHADE_CONFIG: the mode is full or band:K (K from 1 to 99)"
+        );
+        let mut k = 0;
+        while i < m.len() {
+            assert!(
+                m[i].is_ascii_digit(),
+                "FIXSHADE_CONFIG: K in band:K is a number"
+            );
+            k = k * 10 + (m[i] - b'0') as usize;
+            i += 1;
+        }
+        assert!(k > 0, "FIXSHADE_CONFIG: K in band:K is at least 1");
+        Some(k)
+    }
+
+    const SPLIT: usize = comma(super::CONFIG.as_bytes());
+    /// The shading's name, `gouraud` or `phong`.
+    pub const SHADER: &str = super::CONFIG.split_at(SPLIT).0;
+    /// The mode's name, `full` (the default) or `band:K`.
+    pub const MODE: &str = if SPLIT < super::CONFIG.len() {
+        super::CONFIG.split_at(SPLIT + 1).1
+    } else {
+        "full"
+    };
+    pub const GOURAUD: bool = eq(SHADER.as_bytes(), b"gouraud");
+    const _: () = assert!(
+        GOURAUD || eq(SHADER.as_bytes(), b"phong"),
+        "FIXSHADE_CONFIG: the shader is gouraud or phong"
+    );
+    pub const BAND: Option<usize> = band_rows(MODE.as_bytes());
+}
 const W: usize = scene::WIDTH;
 const H: usize = scene::HEIGHT;
 
@@ -109,9 +183,9 @@ const MAX_BAND: usize = 7;
 
 #[entry]
 fn main() -> ! {
-    let (shader, mode) = CONFIG.split_once(',').unwrap_or((CONFIG, "full"));
+    let (shader, mode) = (config::SHADER, config::MODE);
     let options = Options {
-        shading: if shader == "gouraud" {
+        shading: if config::GOURAUD {
             Shading::Gouraud
         } else {
             Shading::Phong
@@ -136,8 +210,7 @@ fn main() -> ! {
         }
     };
     stack::paint();
-    let hash = if let Some(k) = mode.strip_prefix("band:") {
-        let k: usize = k.parse().unwrap_or(MAX_BAND);
+    let hash = if let Some(k) = config::BAND {
         band_frame(&scene, options, k)
     } else {
         full_frame(&scene, options)
