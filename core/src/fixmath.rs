@@ -565,7 +565,7 @@ impl Divisor {
             return div_u64_u32_narrow(n, self.d);
         }
         // n < d 2^32, so n 2^shift < normalized 2^32 < 2^64: the high word is below the divisor.
-        let u = n << self.shift;
+        let u = shl_u64(n, self.shift);
         let (u1, u0) = ((u >> 32) as u32, u as u32);
         let d = self.normalized;
         // (q1, q0) = v u1 + u: a two-word sum, modulo 2^64 (the algorithm's own wrap).

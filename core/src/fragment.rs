@@ -10,7 +10,7 @@ use crate::fixmath::{mul_i64_i32, mul_wide, normalize_q15_steps, shr_i64};
 use crate::light::{to_u8, LightModel};
 use crate::raster::PLANE_FRACTION;
 use crate::render::Scale;
-use crate::scene::{Precision, MAX_LIGHTS};
+use crate::scene::Precision;
 use crate::vertex::fit_i32;
 
 /// The value of plane `k` at this pixel. Each plane's true value is below 2^31 in magnitude at
@@ -93,8 +93,7 @@ pub(crate) fn phong(
     };
     // d = 2^30 2^exp / z, at most 2^30 (plus rounding) and positive at a drawn pixel.
     let d = (acc[0] >> PLANE_FRACTION).max(1);
-    let mut l = [[0; 3]; MAX_LIGHTS];
-    for (dst, light) in l.iter_mut().zip(model.lights.iter()) {
+    let to_light = |light: &crate::light::FrameLight| {
         // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61.
         let sh = light.cam_exp - 2 - exp as i32;
         // d is below 2^31 at a drawn pixel (the planes' error bound), so it fits i32.
@@ -115,11 +114,9 @@ pub(crate) fn phong(
                 shr_i64(ld[2], s) - ONE,
             ]
         };
-        *dst = unit(fit_i32(to_light));
-    }
-    model
-        .intensity(n, v, &l[..model.lights.len()], color)
-        .map(to_u8)
+        unit(fit_i32(to_light))
+    };
+    model.intensity_with(n, v, color, to_light).map(to_u8)
 }
 
 #[cfg(test)]

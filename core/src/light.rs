@@ -91,12 +91,27 @@ impl LightModel {
         self.ks > 0
     }
 
-    /// `I` per channel in Q16, clamped to [0, 1], at a point with unit normal `n`, unit
-    /// direction `v` to the eye, unit directions `l[k]` to each light and colour `color`
-    /// (`U4F12` bits). A zero `n` or a zero `l[k]` (a light at the point) gives no diffuse or
-    /// specular light from that light; a zero `v` gives no specular light.
-    #[inline]
+    /// [`LightModel::intensity_with`] from the lights' directions given in order (a light with
+    /// none given gets none).
+    #[cfg(test)]
     pub fn intensity(&self, n: [i32; 3], v: [i32; 3], l: &[[i32; 3]], color: [u32; 3]) -> [u32; 3] {
+        let mut next = l.iter();
+        self.intensity_with(n, v, color, |_| next.next().copied().unwrap_or([0; 3]))
+    }
+
+    /// `I` per channel in Q16, clamped to [0, 1], at a point with unit normal `n`, unit
+    /// direction `v` to the eye and colour `color` (`U4F12` bits), with `to_light(light)` the unit
+    /// direction to each light, made as the sum reaches it (no array of them to fill first). A
+    /// zero `n` or a zero direction (a light at the point) gives no diffuse or specular light
+    /// from that light; a zero `v` gives no specular light.
+    #[inline]
+    pub fn intensity_with(
+        &self,
+        n: [i32; 3],
+        v: [i32; 3],
+        color: [u32; 3],
+        mut to_light: impl FnMut(&FrameLight) -> [i32; 3],
+    ) -> [u32; 3] {
         // Q16 per channel, clamped to SUM_MAX: with a colour of at least 2^-12 (one unit of
         // U4F12), a sum of 2^28 already lights the pixel fully, and a zero colour lights
         // nothing, so the clamp changes no result and every sum fits 32 bits.
@@ -119,8 +134,9 @@ impl LightModel {
             .clamp(-(1 << 30), 1 << 30)
         };
         let nv = cos(n, v, small);
-        for (light, l) in self.lights.iter().zip(l) {
-            let nl = cos(n, *l, small);
+        for light in self.lights.iter() {
+            let l = to_light(light);
+            let nl = cos(n, l, small);
             if nl <= 0 {
                 continue;
             }
@@ -129,7 +145,7 @@ impl LightModel {
             let mut t = mul_u32_wide(self.kd as u32, nl); // kd < 2^32: below 2^62
             if self.ks > 0 {
                 // R.V = 2 (N.L)(N.V) - L.V, Q2.30: the product is at most 2^61.
-                let rv = (mul_wide(nl as i32, nv as i32) >> 29) - cos(*l, v, cfg!(armv6m));
+                let rv = (mul_wide(nl as i32, nv as i32) >> 29) - cos(l, v, cfg!(armv6m));
                 let rv = rv.clamp(0, 1 << 30) as u32;
                 let spec = powi_q30(rv, self.n);
                 t += mul_u32_wide(self.ks as u32, spec); // two terms below 2^62

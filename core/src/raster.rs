@@ -52,18 +52,25 @@ pub(crate) struct Planes<const N: usize> {
 }
 
 impl<const N: usize> Planes<N> {
+    /// No planes yet: every value and step zero.
+    pub const ZERO: Self = Planes {
+        origin: (0, 0),
+        base: [0; N],
+        step_x: [0; N],
+        step_y: [0; N],
+    };
+
     /// The accumulators at the centre of pixel `(i, j)`.
     #[inline]
     pub fn at(&self, i: Pixel, j: Pixel) -> [i64; N] {
         // Pixel indices below 2^16 in magnitude (the guard band): the differences fit i32.
         let (di, dj) = ((i - self.origin.0) as i32, (j - self.origin.1) as i32);
-        let mut acc = [0; N];
-        for k in 0..N {
-            acc[k] = self.base[k]
+        // Built in place (zeroing the array first is a library call per span on ARMv6-M).
+        core::array::from_fn(|k| {
+            self.base[k]
                 .wrapping_add(mul_i64_i32(self.step_x[k], di))
-                .wrapping_add(mul_i64_i32(self.step_y[k], dj));
-        }
-        acc
+                .wrapping_add(mul_i64_i32(self.step_y[k], dj))
+        })
     }
 }
 
@@ -82,7 +89,9 @@ pub(crate) fn signed_area<const N: usize>(v: &[RasterVertex<N>; 3]) -> i64 {
 /// (slivers) the exact one.
 const ASPECT_BITS: u32 = 6;
 
-/// The planes through the three vertices' values; `None` for a zero-area triangle.
+/// Sets `p` to the planes through the three vertices' values; `false` (and `p` as it was) for a
+/// zero-area triangle. The caller keeps `p` from triangle to triangle: no planes to zero or
+/// copy for each one (library calls on ARMv6-M).
 ///
 /// A plane's gradient per Q.12 unit is `a / det` along x and `b / det` along y, with
 /// `a = dv1 dy2 - dv2 dy1` and `b = dv2 dx1 - dv1 dx2` for its differences `dv1, dv2` from
@@ -103,10 +112,10 @@ const ASPECT_BITS: u32 = 6;
 /// a pixel `D = |di| + |dj|` steps from the origin) and the base is within 2^-12 of a unit. So
 /// at every drawn pixel centre the value is its corners' convex combination within
 /// `max|dv| (2^-21 + 2^-30) + (D + 1) 2^-24 + 2^-12` (tested by `planes_error_any_shape`).
-pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<N>> {
+pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3], p: &mut Planes<N>) -> bool {
     let det = signed_area(v);
     if det == 0 {
-        return None;
+        return false;
     }
     // Coordinate differences below 2^28: i32.
     let (x0, y0) = (v[0].x, v[0].y);
@@ -115,7 +124,13 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let d = det.unsigned_abs();
     // |det| = m 2^e with m in [2^31, 2^32) (e may be negative); 1/|det| = r 2^-(63 + e).
     let e = bit_length(d) as i32 - 32;
-    let m = if e >= 0 { d >> e } else { d << -e } as u32;
+    // 32-bit shifts where they suffice (a 64-bit one is a library call on ARMv6-M): d is below
+    // 2^32 when e < 0.
+    let m = if e >= 0 {
+        shr_i64(d as i64, e as u32) as u32 // d < 2^57
+    } else {
+        (d as u32) << -e
+    };
     // r = floor((2^63 - 1) / m), in (2^31, 2^32). Without a divide instruction (ARMv6-M) it is
     // half of m's word reciprocal, floor((2^64 - 1) / m) (no multiple of m lies in
     // (2^63 - 1, 2^63 - 1/2], so halving the dividend's floor changes nothing).
@@ -152,7 +167,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     let w = [dy2, -dy1, -dx2, dx1].map(|c| mul_i64_i32(r, if det < 0 { -c } else { c }));
     let big = w.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
     let t = bit_length(big).saturating_sub(30);
-    let w = w.map(|c| (c >> t) as i32);
+    let w = w.map(|c| shr_i64(c, t) as i32);
     // The origin: the pixel holding vertex 0; (ox, oy) is that vertex's offset from the pixel's
     // centre, in [-1/2, 1/2) pixel (Q.12).
     let origin = (
@@ -161,12 +176,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
     );
     let centre = |c: i32| (c & (ONE as i32 - 1)) - HALF as i32;
     let (ox, oy) = (centre(x0), centre(y0));
-    let mut p = Planes {
-        origin,
-        base: [0; N],
-        step_x: [0; N],
-        step_y: [0; N],
-    };
+    p.origin = origin;
     for k in 0..N {
         let v0 = v[0].values[k] as i64;
         let dv1 = v[1].values[k] as i64 - v0; // < 2^32
@@ -195,7 +205,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3]) -> Option<Planes<
         p.step_y[k] = sy;
         p.base[k] = (v0 << PLANE_FRACTION).wrapping_sub(offset);
     }
-    Some(p)
+    true
 }
 
 /// A sliver's steps and origin offset (see [`planes`]) from its exact numerators `a`, `b`
@@ -518,7 +528,10 @@ mod tests {
                 y: pos[k][1] as i32,
                 values: vals[k],
             });
-            let Some(p) = planes(&t) else { continue };
+            let mut p = Planes::ZERO;
+            if !planes(&t, &mut p) {
+                continue;
+            }
             let det = signed_area(&t) as i128;
             let (dx1, dy1) = ((pos[1][0] - v0[0]) as i128, (pos[1][1] - v0[1]) as i128);
             let (dx2, dy2) = ((pos[2][0] - v0[0]) as i128, (pos[2][1] - v0[1]) as i128);
@@ -579,7 +592,8 @@ mod tests {
                 values: [3000, 1 << 30],
             },
         ];
-        let p = planes(&t).unwrap();
+        let mut p = Planes::ZERO;
+        assert!(planes(&t, &mut p));
         let f = |i, j, k: usize| (p.at(i, j)[k] + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION;
         assert_eq!(f(0, 0, 0), 1000);
         assert_eq!(f(10, 0, 0), 2000);

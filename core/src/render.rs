@@ -564,6 +564,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mesh = &self.scene.mesh;
         let triangles = mesh.triangles();
         let walk = self.band_walk(&band);
+        // One triangle's planes at a time, kept here for the whole band.
+        let mut planes = Planes::ZERO;
         let mut n = 0;
         while n < triangles.len() {
             if let Some(walk) = &walk {
@@ -628,7 +630,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 }
                 let corners = attrs.corners(self, idx, &pv);
                 let scale = self.attribute_values(&mut rv, &corners, depth, A::AFFINE_SLACK);
-                self.fill(&rv, &band, width, scale, sink);
+                self.fill(&rv, &band, width, scale, sink, &mut planes);
                 continue;
             }
             let corner = attrs.corners(self, idx, &pv);
@@ -642,7 +644,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     [&again[0], &again[1], &again[2]]
                 }
             };
-            self.draw_clipped(&pv, corner, A::AFFINE_SLACK, clipped, &band, sink);
+            self.draw_clipped::<K, N, A>(&pv, corner, clipped, &band, sink, &mut planes);
         }
     }
 
@@ -651,14 +653,14 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     /// loop of [`Frame::draw`] stays small.
     #[cold]
     #[inline(never)]
-    fn draw_clipped<const K: usize, const N: usize>(
+    fn draw_clipped<const K: usize, const N: usize, A: Attributes<K>>(
         &self,
         pv: &[&ProjectedVertex; 3],
         corner: [[i32; K]; 3],
-        slack: [u32; K],
         clipped: u8,
         band: &Range<Pixel>,
         sink: &mut impl Sink<N>,
+        planes: &mut Planes<N>,
     ) {
         let width = self.width() as i64;
         const { assert!(K <= CLIP_ATTRS) };
@@ -691,7 +693,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
         let (rv, z, attrs_k) = (&mut rv[..n], &z[..n], &attrs_k[..n]);
         let depth = depth_values(rv, z);
-        let scale = self.attribute_values(rv, attrs_k, depth, slack);
+        let scale = self.attribute_values(rv, attrs_k, depth, A::AFFINE_SLACK);
         // Culling by the polygon's orientation on screen (its area is the fan's sum).
         let fan = |i: usize| [rv[0], rv[i], rv[i + 1]];
         if self.options.culling == Culling::BackFaces {
@@ -701,7 +703,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             }
         }
         for i in 1..rv.len() - 1 {
-            self.fill(&fan(i), band, width, scale, sink);
+            self.fill(&fan(i), band, width, scale, sink, planes);
         }
     }
 
@@ -741,8 +743,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
     }
 
-    /// Fills one triangle of the band through its planes (one copy per shading, shared by the
-    /// clipped and unclipped paths).
+    /// Fills one triangle of the band through its planes, made into `planes_t` (the band's, kept
+    /// from triangle to triangle; one copy per shading, shared by the clipped and unclipped
+    /// paths).
     #[inline(never)]
     fn fill<const N: usize>(
         &self,
@@ -751,10 +754,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         width: i64,
         scale: Scale,
         sink: &mut impl Sink<N>,
+        planes_t: &mut Planes<N>,
     ) {
-        if let Some(planes_t) = planes(t) {
+        if planes(t, planes_t) {
             fill_triangle(t, band.clone(), width as Pixel, |j, i0, i1| {
-                sink.span(&planes_t, j, i0, i1, scale)
+                sink.span(planes_t, j, i0, i1, scale)
             });
         }
     }

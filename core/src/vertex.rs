@@ -3,10 +3,10 @@
 //! the lit colour for Gouraud, the normal in camera axes for Phong.
 
 use crate::camera::{Camera, Projection};
-use crate::fixmath::{normalize_q15, Divisor};
+use crate::fixmath::{normalize_q15, shl_u64, Divisor};
 use crate::light::LightModel;
 use crate::normals::normal_q15;
-use crate::scene::{Color, Normal, Position, MAX_LIGHTS};
+use crate::scene::{Color, Normal, Position};
 
 /// One vertex after the vertex stage (per-frame scratch, one per mesh vertex).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -144,15 +144,13 @@ pub(crate) fn light_vertex(
     n: &Normal,
     c: &Color,
 ) -> [i32; 3] {
-    let mut l = [[0i32; 3]; MAX_LIGHTS];
-    for (dst, light) in l.iter_mut().zip(model.lights.iter()) {
-        *dst = direction(p, light.position);
-    }
     let v = direction(p, eye.map(|c| c as i64));
     let color = c.map(|c| c.to_bits() as u32);
     // Q16 in [0, 2^16]: fits i32.
     model
-        .intensity(normal_q15(n), v, &l[..model.lights.len()], color)
+        .intensity_with(normal_q15(n), v, color, |light| {
+            direction(p, light.position)
+        })
         .map(|c| c as i32)
 }
 
@@ -171,7 +169,7 @@ pub(crate) fn project_vertex(
         let z = cam[2] as u32;
         let q = 31 - crate::fixmath::leading_zeros_u32(z);
         let z_div = Divisor::new(z.max(1)).unwrap_or(Divisor::ONE); // z >= near >= 1 here
-        let inv = z_div.divide(1u64 << (30 + q)) as u32;
+        let inv = z_div.divide(shl_u64(1, 30 + q)) as u32;
         (projection.project(cam, &z_div), q as u8, inv)
     } else {
         ([0; 2], 0, 0)
