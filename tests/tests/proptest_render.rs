@@ -19,6 +19,12 @@
 //! (Q1.14), so which side of the step such a vertex takes is rounding, and in Gouraud shading
 //! it colours its whole fan (a seen case: a lone triangle at `N.L = 4e-6` under a far light).
 //!
+//! The core snaps screen corners to 1/4096 pixel, which moves the interpolation weights of a
+//! triangle `h` pixels thin by up to 2^-12 / h: the mean may exceed 1 level by 255 2^-12 / h for
+//! the thinnest triangle that draws (1/16 of a level at a whole pixel). A seen case: a triangle
+//! 0.023 pixel tall and 53 wide across a 49 x 1 image, its colour about 1 % low and its power-11
+//! highlight 3 % low (a mean of 1.11 levels); in 3 rows of the same height it is within 1 level.
+//!
 //! Outliers are the worst pixels: every pixel off by more than 16 is one, and the rest of the
 //! budget goes to the next worst. A depth tie need not be exact to flip a pixel: where two
 //! slivers of a folded mesh overlap 5e-4 apart in depth, the core's corners snapped to 1/4096
@@ -90,6 +96,64 @@ fn grazing(scene: &SceneDesc) -> bool {
     })
 }
 
+/// The least altitude on screen, in pixels, of a triangle that draws: every corner in front of
+/// the eye and a pixel centre of the image inside it (the contract's camera and pinhole, in
+/// f64). Infinite when none does.
+fn thinnest_on_screen(scene: &SceneDesc) -> f64 {
+    type V = [f64; 3];
+    let sub = |a: V, b: V| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: V, b: V| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let unit = |a: V| a.map(|c| c / dot(a, a).sqrt());
+    let f = unit(sub(scene.lookat, scene.eye));
+    let u = unit(sub(scene.up, f.map(|c| c * dot(scene.up, f))));
+    let r = [
+        f[1] * u[2] - f[2] * u[1],
+        f[2] * u[0] - f[0] * u[2],
+        f[0] * u[1] - f[1] * u[0],
+    ];
+    let ([sw, sh], [w, h]) = (scene.sensor, scene.image.map(|p| p as f64));
+    let screen = |p: V| {
+        let q = sub(p, scene.eye);
+        let (x, y, z) = (dot(r, q), dot(u, q), dot(f, q));
+        (z > 0.0).then(|| {
+            [
+                (scene.focal * x / z + sw / 2.0) * w / sw,
+                (sh / 2.0 - scene.focal * y / z) * h / sh,
+            ]
+        })
+    };
+    let len = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let altitude = |t: &[u32; 3]| {
+        let [a, b, c] = t.map(|i| screen(scene.positions[i as usize]));
+        let (a, b, c) = (a?, b?, c?);
+        let cross = |p: [f64; 2], q: [f64; 2], o: [f64; 2]| {
+            (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+        };
+        let area2 = cross(b, c, a);
+        // A pixel centre on the triangle's side of all three edges (either winding).
+        let inside = |p: [f64; 2]| {
+            let e = [cross(b, p, a), cross(c, p, b), cross(a, p, c)];
+            e.iter().all(|&e| e * area2 >= 0.0)
+        };
+        let (x0, x1) = (a[0].min(b[0]).min(c[0]), a[0].max(b[0]).max(c[0]));
+        let (y0, y1) = (a[1].min(b[1]).min(c[1]), a[1].max(b[1]).max(c[1]));
+        let cols = (x0.max(0.0).floor() as usize)..(x1.min(w).ceil() as usize);
+        let rows = (y0.max(0.0).floor() as usize)..(y1.min(h).ceil() as usize);
+        let draws = area2 != 0.0
+            && rows.into_iter().any(|j| {
+                cols.clone()
+                    .any(|i| inside([i as f64 + 0.5, j as f64 + 0.5]))
+            });
+        let longest = len(a, b).max(len(b, c)).max(len(c, a));
+        draws.then(|| area2.abs() / longest)
+    };
+    scene
+        .triangles
+        .iter()
+        .filter_map(altitude)
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     let Ok(core_scene) = fixshade::CoreScene::from_desc(scene) else {
         // A refused scene (up parallel to the view, say) must be refused by both: validation is
@@ -135,7 +199,15 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     } else {
         smooth.iter().map(|e| e.1 as u64).sum::<u64>() as f64 / (3 * smooth.len()) as f64
     };
-    prop_assert!(mean <= 1.0, "mean {mean} over {} pixels", smooth.len());
+    // Snapped corners move a triangle `h` pixels thin by up to 2^-12 / h of its weights (see the
+    // module): a sliver's allowance, 1/16 of a level where the thinnest is a whole pixel.
+    let h = thinnest_on_screen(scene);
+    let allowed = 1.0 + 255.0 * 2f64.powi(-12) / h;
+    prop_assert!(
+        mean <= allowed,
+        "mean {mean} over {} pixels (allowed {allowed}: thinnest triangle {h} px)",
+        smooth.len()
+    );
     Ok(())
 }
 
