@@ -174,8 +174,10 @@ pub(crate) fn normalize_q15_steps(v: [i32; 3], steps: u32) -> Option<[i32; 3]> {
     // v_i * y * 2^-e is the unit component; in Q1.15 that is (v_i * y) >> (e - 15).
     // |v_i| <= 2^31 and y <= 2^31 + small, so the product is below 2^63. e - 15 is in 16..=47.
     let sh = e - 15;
-    let round = shl_u64(1, sh - 1) as i64;
-    let c = |a: i32| shr_i64(mul_i64_i32(y as i64, a) + round, sh) as i32;
+    // Rounded half up: floor((p + 2^(sh-1)) / 2^sh) = (floor(p / 2^(sh-1)) + 1) >> 1, so one
+    // 64-bit shift a component, whose result (a unit component's double, at most 2^16 and a
+    // little) already fits i32.
+    let c = |a: i32| (shr_i64(mul_i64_i32(y as i64, a), sh - 1) as i32 + 1) >> 1;
     Some([c(v[0]), c(v[1]), c(v[2])])
 }
 
