@@ -46,12 +46,20 @@
 //!   the scene fills it (the image does not depend on the scene's uniform scale). Lights are
 //!   `i64` within ±2^60. The near plane is [`Camera::near`] grid units (default 2^12).
 //! - Geometry beyond a guard band of 2^14 pixels from the image centre is clipped, so screen
-//!   coordinates stay below 2^15 pixels; they carry 12 sub-pixel bits.
+//!   coordinates stay below 2^15 pixels; they carry 12 sub-pixel bits (so a triangle `h` pixels
+//!   thin has its interpolation weights within about 2^-12 / h of the exact ones).
 //! - Depth: each triangle's `1/z` plane is scaled by a power of two of its own; the `u32` depth
 //!   buffer holds a float-like key of `1/z` (7-bit exponent, 25-bit mantissa): larger is nearer,
 //!   0 is empty, and the resolution is relative (2^-25) at every distance.
 //! - Phong rebuilds each pixel's point from its view ray and depth; perspective weights keep
 //!   their fraction through the attribute planes.
+//!
+//! ## Cargo features
+//! - `gouraud` and `phong` (both default): the shadings built in. A firmware that draws one
+//!   builds the core with `default-features = false, features = ["gouraud"]` (or `"phong"`)
+//!   and links no code of the other; a frame asked for a shading left out is refused with
+//!   [`Error::ShadingLeftOut`] ([`Shading::is_built`] tells beforehand). At least one is
+//!   needed.
 //!
 //! ## No panics
 //! Every entry point checks its input (lengths, indices, coordinate and light bounds, image
