@@ -253,7 +253,17 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         rows: &mut [u8],
         tops: &mut [u8],
     ) -> Result<(), Error> {
-        let frame = Frame::check(scene, Options::default(), width, height, rows.len())?;
+        // Row bytes do not depend on the shading: any one built in will do (at least one is).
+        let shading = if Shading::Phong.is_built() {
+            Shading::Phong
+        } else {
+            Shading::Gouraud
+        };
+        let options = Options {
+            shading,
+            ..Options::default()
+        };
+        let frame = Frame::check(scene, options, width, height, rows.len())?;
         let triangles = scene.mesh.triangles();
         check_tops(triangles.len(), tops.len())?;
         let shift = row_group_shift(height);
@@ -1260,6 +1270,9 @@ mod tests {
                 assert_eq!(frame.unwrap_err(), Error::ShadingLeftOut { shading });
             }
         }
+        // Row bytes need no shading, whichever is built.
+        let (mut rows, mut tops) = ([0u8; 3], [0u8; 1]);
+        Frame::row_groups(&scene, 8, 8, &mut rows, &mut tops).unwrap();
         assert_eq!(
             built,
             cfg!(feature = "gouraud") as i32 + cfg!(feature = "phong") as i32
