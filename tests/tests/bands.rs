@@ -149,6 +149,29 @@ fn cached_frame<'a>(
     (frame, colors, depth)
 }
 
+/// The whole image of `frame` (`w x h`) rendered in bands of `band` rows (the last one shorter)
+/// through `cache`, stitched together: colours and depth.
+fn render_in_bands(
+    frame: &Frame<'_, u32>,
+    (w, h): (usize, usize),
+    band: usize,
+    cache: &mut [VertexSlot],
+) -> (Vec<Rgb565>, Vec<u32>) {
+    let mut c = vec![Rgb565::new(0, 0, 0); w * band];
+    let mut d = vec![0u32; w * band];
+    let (mut colors, mut depth) = (Vec::with_capacity(w * h), Vec::with_capacity(w * h));
+    for y in (0..h).step_by(band) {
+        let end = (y + band).min(h);
+        let n = (end - y) * w;
+        frame
+            .render_band_with_cache(y..end, &mut c[..n], &mut d[..n], cache)
+            .unwrap();
+        colors.extend_from_slice(&c[..n]);
+        depth.extend_from_slice(&d[..n]);
+    }
+    (colors, depth)
+}
+
 /// Streaming frames (one byte per vertex, corners transformed again per band) give the cached
 /// frame's pixels exactly, band by band, including images taller than 254 rows (row groups),
 /// with or without a vertex cache of any size (one cache shared by every band and frame, so a
@@ -194,26 +217,11 @@ fn streaming_frames_match_cached_frames() {
             };
             middle(&mut cache);
             for (band, slots) in [(1usize, 0usize), (1, 32), (8, 0), (8, 1), (8, 5), (37, 64)] {
-                let mut c = vec![Rgb565::new(0, 0, 0); w * band];
-                let mut d = vec![0u32; w * band];
-                let mut y = 0;
-                while y < h {
-                    let end = (y + band).min(h);
-                    let n = (end - y) * w;
-                    streaming
-                        .render_band_with_cache(
-                            y..end,
-                            &mut c[..n],
-                            &mut d[..n],
-                            &mut cache[..slots],
-                        )
-                        .unwrap();
-                    assert!(
-                        c[..n] == full[y * w..end * w] && d[..n] == depth[y * w..end * w],
-                        "{shading:?} band {band} cache {slots} rows {y}..{end}"
-                    );
-                    y = end;
-                }
+                let (c, d) = render_in_bands(&streaming, (w, h), band, &mut cache[..slots]);
+                assert!(
+                    c == full && d == depth,
+                    "{shading:?} band {band} cache {slots}"
+                );
             }
             middle(&mut cache);
         }
@@ -261,19 +269,8 @@ fn streaming_frames_clip_like_cached_frames() {
         let streaming = Frame::new_streaming(&s, o, w, h, &mut rows).unwrap();
         let mut cache = vec![VertexSlot::EMPTY; 64];
         for (band, slots) in [(1usize, 64usize), (7, 8), (7, 64), (64, 1)] {
-            let mut c = vec![Rgb565::new(0, 0, 0); w * band];
-            let mut d = vec![0u32; w * band];
-            for y in (0..h).step_by(band) {
-                let end = (y + band).min(h);
-                let n = (end - y) * w;
-                streaming
-                    .render_band_with_cache(y..end, &mut c[..n], &mut d[..n], &mut cache[..slots])
-                    .unwrap();
-                assert!(
-                    c[..n] == full[y * w..end * w],
-                    "{shading:?} band {band} cache {slots} rows {y}..{end}"
-                );
-            }
+            let (c, _) = render_in_bands(&streaming, (w, h), band, &mut cache[..slots]);
+            assert!(c == full, "{shading:?} band {band} cache {slots}");
         }
     }
 }
@@ -304,18 +301,8 @@ fn baked_rows_match_and_stale_rows_are_refused() {
         let mut computed = vec![0u8; nv];
         let streaming = Frame::new_streaming(&s, o, w, h, &mut computed).unwrap();
         let baked = Frame::new_streaming_baked(&s, o, w, h, &rows, &tops).unwrap();
-        let image = |f: &Frame<'_, u32>, band: usize| {
-            let mut c = vec![Rgb565::new(0, 0, 0); w * band];
-            let mut d = vec![0u32; w * band];
-            let mut all = Vec::new();
-            for y in (0..h).step_by(band) {
-                let end = (y + band).min(h);
-                let n = (end - y) * w;
-                f.render_band(y..end, &mut c[..n], &mut d[..n]).unwrap();
-                all.extend_from_slice(&c[..n]);
-            }
-            all
-        };
+        // No vertex cache: `render_band`.
+        let image = |f: &Frame<'_, u32>, band: usize| render_in_bands(f, (w, h), band, &mut []).0;
         for band in [1, 3, 7, 8, 64] {
             assert!(
                 image(&baked, band) == image(&streaming, band),
