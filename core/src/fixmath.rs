@@ -2,11 +2,26 @@
 //! powers. Every helper states its input range and its worst error against f64, as measured by
 //! the sweeps in this module's tests.
 
-/// `floor(sqrt(x))`, exact for every `u64`.
-#[inline]
+/// `floor(sqrt(x))`, exact for every `u64`: digit by digit, two bits of `x` a step. A short
+/// loop (it runs a few times a frame, for the camera basis) where the library's `u64::isqrt`
+/// is 600 bytes of Thumb code.
 pub const fn isqrt_u64(x: u64) -> u32 {
-    // `u64::isqrt` is exact; the result is below 2^32.
-    x.isqrt() as u32
+    let (mut rem, mut root) = (x, 0u64);
+    let mut bit = 1u64 << 62;
+    while bit > x {
+        bit >>= 2;
+    }
+    // Invariant: root = 2 r bit for the root r of the bits taken so far, rem = x - r^2 of them.
+    while bit != 0 {
+        if rem >= root + bit {
+            rem -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    root as u32 // below 2^32
 }
 
 /// Number of significant bits of `x` (0 for 0).
@@ -797,6 +812,21 @@ mod tests {
             let r = isqrt_u64(x) as u64;
             assert!(r * r <= x);
             assert!((r + 1).checked_mul(r + 1).is_none_or(|sq| sq > x));
+        }
+    }
+
+    /// The digit-by-digit root against the library's, at every square and its neighbours of
+    /// each bit length and on random values.
+    #[test]
+    fn isqrt_is_the_library_root() {
+        let mut next = xorshift(0xa409_3822_299f_31d0);
+        let squares = (0..32).flat_map(|b| {
+            let r = (1u64 << b) + (b as u64 * 0x9e37) % (1 << b);
+            [r * r - 1, r * r, r * r + 1, (1u64 << (2 * b)) - 1]
+        });
+        let random = (0..200_000).map(|_| next() >> (next() % 64));
+        for x in squares.chain(random).chain([u64::MAX, u64::MAX - 1]) {
+            assert_eq!(isqrt_u64(x), x.isqrt() as u32, "{x}");
         }
     }
 

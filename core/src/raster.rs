@@ -217,17 +217,39 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3], p: &mut Planes<N>
 #[cold]
 #[inline(never)]
 fn sliver_steps(a: i64, b: i64, r: i64, e: i32, (ox, oy): (i64, i64)) -> (i64, i64, i64) {
-    let (a, b, r) = (a as i128, b as i128, r as i128);
+    let (ar, br) = (wide_product(a, r), wide_product(b, r)); // below 2^93
+                                                             // |ox|, |oy| < 2^11: each term below 2^104.
+    let offset = wide_product_i128(ar, ox) + wide_product_i128(br, oy);
     let sh = 27 + e; // >= -4
-    let step = |prod: i128| -> i64 {
-        if sh >= 0 {
-            (prod >> sh) as i64
-        } else {
-            (prod << -sh) as i64 // exact in i128, then modulo 2^64
-        }
-    };
-    let offset = ((a * ox as i128 + b * oy as i128) * r) >> (39 + e);
-    (step(a * r), step(b * r), offset as i64)
+    (
+        shift_to_i64(ar, sh),
+        shift_to_i64(br, sh),
+        shift_to_i64(offset, 39 + e),
+    )
+}
+
+/// `a b` exactly, in `i128`. Out of line: one copy of the wide multiply for the sliver path.
+#[inline(never)]
+fn wide_product(a: i64, b: i64) -> i128 {
+    a as i128 * b as i128
+}
+
+/// `a b` for `|a| < 2^93` and `|b| < 2^11` (below 2^104, exact). Out of line, as
+/// [`wide_product`].
+#[inline(never)]
+fn wide_product_i128(a: i128, b: i64) -> i128 {
+    a * b as i128
+}
+
+/// `p / 2^sh` (floor) for `sh >= 0`, `p 2^-sh` (exact in `i128` for `sh >= -4` and
+/// `|p| < 2^105`) otherwise, then modulo 2^64.
+#[inline(never)]
+fn shift_to_i64(p: i128, sh: i32) -> i64 {
+    if sh >= 0 {
+        (p >> sh) as i64
+    } else {
+        (p << -sh) as i64
+    }
 }
 
 /// An edge crossing stepped row by row: `first` is the first pixel whose centre is at or right
@@ -259,20 +281,11 @@ impl Edge {
         let xr = xa & (ONE as i32 - 1);
         let dyc = ((j as i32) << SUBPIXEL_BITS) + HALF as i32 - ya; // [0, dy)
         let xh = xr - HALF as i32; // [-2^11, 2^11)
-        let (f_r, num_r) = if dy < 1 << 15 && dx.unsigned_abs() < 1 << 15 {
-            // A short edge (under 8 pixels each way): |num_r| <= 2^11 dy + dy |dx| < 2^31, so
-            // 32-bit products and one 32-bit division (one instruction on a Cortex-M3).
-            let num_r = xh * dy + dyc * dx;
-            let q = num_r.div_euclid(dy);
-            let c = q + (q * dy != num_r) as i32; // ceil(num_r / dy), below 2^17
-            (ceil_div_one(c), num_r as i64)
-        } else {
-            // |xr - h| < 2^12 and |yc - ya| < dy: each term below 2^56, divisor below 2^32;
-            // the quotient is within 2^28 + 2^11 of 0, so its ceiling in pixels fits i32.
-            let num_r = mul_wide(xh, dy) + mul_wide(dyc, dx);
-            let c = ceil_div(num_r, dy as u32) as i32;
-            (ceil_div_one(c), num_r)
-        };
+                                   // |xr - h| < 2^12 and |yc - ya| < dy: each term below 2^56, divisor below 2^32; the
+                                   // quotient is within 2^28 + 2^11 of 0, so its ceiling in pixels fits i32.
+        let num_r = mul_wide(xh, dy) + mul_wide(dyc, dx);
+        let c = ceil_div(num_r, dy as u32) as i32;
+        let f_r = ceil_div_one(c);
         // The step ONE dx over den is dx over dy: quotient floor(dx / dy), remainder ONE times
         // dx mod dy (below 2^28, so the remainder step is below 2^40).
         let step_q = dx.div_euclid(dy);
@@ -362,6 +375,222 @@ pub(crate) fn fill_triangle<const N: usize>(
             short.step();
             j += 1;
         }
+    }
+}
+
+/// The pixel centres of a band that an unclipped triangle's bounding box holds: columns
+/// `cols` and rows `rows` (half-open, non-empty), and the corners' extents `hi - lo` along
+/// each axis (Q.12, below 2^28).
+#[derive(Clone, Debug)]
+pub(crate) struct PixelBox {
+    pub cols: core::ops::Range<Pixel>,
+    pub rows: core::ops::Range<Pixel>,
+    pub extent: [u32; 2],
+}
+
+impl PixelBox {
+    /// At most 32 pixels on a side: small enough to scan cheaply before any setup.
+    #[inline]
+    pub fn is_small(&self) -> bool {
+        self.cols.end - self.cols.start <= 32 && self.rows.end - self.rows.start <= 32
+    }
+}
+
+/// The pixel centres of the band `rows` (`first..end`) of an image `width` pixels wide inside
+/// an unclipped triangle's bounding box, or `None` when there are none: the cheap test that
+/// skips the many triangles of a dense mesh that cover no pixel, before any setup.
+#[inline]
+pub(crate) fn centre_box(
+    screen: &[[i32; 2]; 3],
+    (first_row, end_row): (Pixel, Pixel),
+    width: Pixel,
+) -> Option<PixelBox> {
+    let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
+    for s in screen {
+        for c in 0..2 {
+            lo[c] = lo[c].min(s[c]);
+            hi[c] = hi[c].max(s[c]);
+        }
+    }
+    // The first centre at or after lo, in pixels: ceil((lo - 1/2) / 1) in Q.12; a centre lies
+    // in [lo, hi) along each axis (the fill rule draws none at the far edge), within the band.
+    // Screen coordinates are below 2^27 in magnitude: no overflow.
+    let first = |v: i32| (((v + (ONE - 1 - HALF) as i32) >> SUBPIXEL_BITS).max(0)) as Pixel;
+    let cols = first(lo[0])..first(hi[0]).min(width);
+    let rows = first(lo[1]).max(first_row)..first(hi[1]).min(end_row);
+    let extent = [0, 1].map(|c| (hi[c] - lo[c]) as u32);
+    (cols.start < cols.end && rows.start < rows.end).then_some(PixelBox { cols, rows, extent })
+}
+
+/// Most rows a small triangle covers, and the spans a [`Spans`] holds.
+pub(crate) const SMALL_ROWS: usize = 8;
+
+/// A few covered runs of a triangle, each `(row, first, end)` with `first < end`: a small
+/// triangle's (see [`small_runs`]) or a larger one's, [`SMALL_ROWS`] rows at a time.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Spans {
+    len: usize,
+    spans: [(Pixel, Pixel, Pixel); SMALL_ROWS],
+}
+
+impl Spans {
+    /// No spans.
+    pub const EMPTY: Spans = Spans {
+        len: 0,
+        spans: [(0, 0, 0); SMALL_ROWS],
+    };
+
+    /// Adds a span, or gives it back when [`SMALL_ROWS`] are held.
+    #[inline]
+    pub fn push(&mut self, span: (Pixel, Pixel, Pixel)) -> Result<(), (Pixel, Pixel, Pixel)> {
+        match self.spans.get_mut(self.len) {
+            Some(slot) => {
+                *slot = span;
+                self.len += 1;
+                Ok(())
+            }
+            None => Err(span),
+        }
+    }
+
+    /// The spans held.
+    #[inline]
+    pub fn as_slice(&self) -> &[(Pixel, Pixel, Pixel)] {
+        &self.spans[..self.len]
+    }
+
+    /// Drops every span.
+    #[inline]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+}
+
+/// The spans [`fill_triangle`] gives a small triangle (corners `v` in Q.12, doubled signed
+/// area `det`), into `out` (cleared first), found from its three edges at the pixel centres of its box `area` (from
+/// [`centre_box`]: the centres in `[lo, hi)` of its corners' bounds along each axis, clipped
+/// to the band and image) with no setup beyond the edges; `false` (and `out` as it was) for a
+/// triangle that is not small: more than [`SMALL_ROWS`] rows, or corner extents `X`, `Y`
+/// (`hi - lo`, Q.12) with `X Y >= 2^30` or either at least 2^19 (128 px).
+///
+/// Edge `k` runs from corner `k` to the next, and `E(P) = dx (py - ay) - dy (px - ax)` is
+/// positive inside when both are taken with `det`'s sign. A centre on an edge is drawn when
+/// that edge is a left edge (`dy < 0`: the inside lies to its right) or a top edge (`dy = 0`,
+/// `dx > 0`: the inside lies below), which is the scanline's rule (`x_left <= x < x_right`,
+/// `y_top <= y < y_bottom`) written per edge; a zero-area triangle draws nothing. Every box
+/// centre and every corner lie within `[lo, hi]` on each axis, so `|E| <= 2 X Y < 2^31` at a
+/// centre: `i32`, exact. A pixel's step adds `-dy 2^12` along a row and `dx 2^12` down a
+/// column (each below 2^31 in magnitude); the step past the last row may leave that range, so
+/// rows step wrapping and the value there is never read.
+pub(crate) fn small_runs(v: &[[i32; 2]; 3], det: i64, area: &PixelBox, out: &mut Spans) -> bool {
+    let PixelBox {
+        cols, rows, extent, ..
+    } = area.clone();
+    let limit = 1 << 19;
+    if rows.end - rows.start > SMALL_ROWS as Pixel
+        || extent[0] >= limit
+        || extent[1] >= limit
+        || mul_u32_wide(extent[0], extent[1]) >= 1 << 30
+    {
+        return false;
+    }
+    out.clear();
+    if det == 0 {
+        return true;
+    }
+    // The box's first centre, in Q.12 (below 2^27 in magnitude).
+    let centre = |p: Pixel| ((p as i32) << SUBPIXEL_BITS) + HALF as i32;
+    let (cx, cy) = (centre(cols.start), centre(rows.start));
+    // Each edge at the row's first centre, less 1 off a top-left edge (so that a centre is
+    // inside where every value is at least 0), and its steps along a row and down a column.
+    let mut e = [0i32; 3];
+    let mut step_x = [0i32; 3];
+    let mut step_y = [0i32; 3];
+    for k in 0..3 {
+        let (a, b) = (v[k], v[(k + 1) % 3]);
+        let (mut dx, mut dy) = (b[0] - a[0], b[1] - a[1]); // within the extents
+        if det < 0 {
+            (dx, dy) = (-dx, -dy);
+        }
+        let top_left = dy < 0 || (dy == 0 && dx > 0);
+        e[k] = dx * (cy - a[1]) - dy * (cx - a[0]) - !top_left as i32;
+        step_x[k] = -dy << SUBPIXEL_BITS;
+        step_y[k] = dx << SUBPIXEL_BITS;
+    }
+    let width = (cols.end - cols.start) as u32; // 1..=2^16
+    for j in rows {
+        // A row's covered centres are contiguous (the triangle is convex): the centres at
+        // offsets lo..hi from the box's first, where every edge's range meets.
+        let (mut lo, mut hi) = (0, width);
+        for k in 0..3 {
+            let (a, b) = edge_range(e[k], step_x[k], width);
+            lo = lo.max(a);
+            hi = hi.min(b);
+        }
+        if lo < hi {
+            // At most SMALL_ROWS rows: there is room.
+            let _ = out.push((j, cols.start + lo as Pixel, cols.start + hi as Pixel));
+        }
+        for k in 0..3 {
+            e[k] = e[k].wrapping_add(step_y[k]);
+        }
+    }
+    true
+}
+
+/// The offsets `k` in `0..width` where an edge of value `f` at a row's first centre, changing
+/// by `s` a pixel, is at least 0 (every such value below 2^31 in magnitude: see
+/// [`small_runs`]), as `lo..hi` (`lo <= width`, `hi <= width`). Where there is a divide
+/// instruction, from one unsigned division: `ceil(-f / s)` for a rising edge (`s > 0`),
+/// `floor(f / -s) + 1` for a falling one (the operands below 2^32); on ARMv6-M, where division
+/// is a library routine, by stepping along the row.
+#[inline]
+fn edge_range(f: i32, s: i32, width: u32) -> (u32, u32) {
+    if cfg!(armv6m) {
+        edge_range_stepped(f, s, width)
+    } else {
+        edge_range_divided(f, s, width)
+    }
+}
+
+/// [`edge_range`] by one division.
+#[inline]
+fn edge_range_divided(f: i32, s: i32, width: u32) -> (u32, u32) {
+    match (f >= 0, s.signum()) {
+        (true, 0..) => (0, width),
+        (false, 1) => {
+            // f + k s >= 0 from k = ceil(-f / s): -f is at most 2^31 and s below 2^31, so the
+            // sum is below 2^32 (one division; `div_ceil` adds a remainder test).
+            #[allow(clippy::manual_div_ceil)]
+            let k = (f.unsigned_abs() + (s as u32 - 1)) / s as u32;
+            (k.min(width), width)
+        }
+        (true, _) => {
+            // f + k s >= 0 up to k = floor(f / -s): f below 2^31, the quotient too.
+            (0, (f as u32 / s.unsigned_abs() + 1).min(width))
+        }
+        (false, _) => (0, 0),
+    }
+}
+
+/// [`edge_range`] by stepping `f` along the row (at most `width` steps); values past the row's
+/// range end are never read.
+#[inline]
+fn edge_range_stepped(f: i32, s: i32, width: u32) -> (u32, u32) {
+    let mut f = f;
+    let mut k = 0;
+    if s > 0 {
+        while k < width && f < 0 {
+            f = f.wrapping_add(s);
+            k += 1;
+        }
+        (k, width)
+    } else {
+        while k < width && f >= 0 {
+            f = f.wrapping_add(s);
+            k += 1;
+        }
+        (0, k)
     }
 }
 
@@ -570,6 +799,179 @@ mod tests {
             slivers > 5_000 && pixels > 100_000,
             "{slivers} slivers, {pixels} pixels"
         );
+    }
+
+    /// A small triangle's runs are the scanline's spans, pixel for pixel: random triangles up to
+    /// a few pixels across with corners on grids from a half pixel (many centres on edges and
+    /// corners: the fill rule's ties) down to Q.12, some of zero area, in random bands of an
+    /// image they may cross the edges of.
+    #[test]
+    fn small_runs_are_the_scanline_spans() {
+        let mut next = crate::fixmath::xorshift(0x5851_f42d_4c95_7f2du64);
+        let (mut small, mut ties, mut empty) = (0u64, 0u64, 0u64);
+        for _ in 0..1_000_000 {
+            let grid = [11u64, 10, 9, 8, 0][(next() % 5) as usize]; // 2^grid Q.12 units
+            let reach = 1 + (next() % 6) as i64; // corners within a few pixels
+            let centre = [(next() % 24) as i64 - 4, (next() % 24) as i64 - 4];
+            let corner = |next: &mut dyn FnMut() -> u64, c: i64| {
+                let off = (next() % (2 * reach as u64 * ONE as u64)) as i64 - reach * ONE;
+                ((c * ONE + off) >> grid << grid) as i32
+            };
+            let mut v = [[0i32; 2]; 3];
+            for p in &mut v {
+                *p = [corner(&mut next, centre[0]), corner(&mut next, centre[1])];
+            }
+            if next() % 16 == 0 {
+                v[2] = v[next() as usize % 2]; // zero area
+            }
+            let width = 16 + (next() % 4) as Pixel;
+            let first = (next() % 12) as Pixel;
+            let band = first..first + 1 + (next() % 10) as Pixel;
+            let t = v.map(|[x, y]| RasterVertex {
+                x,
+                y,
+                values: [0; 0],
+            });
+            let mut want = std::vec::Vec::new();
+            fill_triangle(&t, band.clone(), width, |j, i0, i1| want.push((j, i0, i1)));
+            let Some(area) = centre_box(&v, (band.start, band.end), width) else {
+                assert!(want.is_empty(), "{v:?}: spans outside the box");
+                continue;
+            };
+            let mut spans = Spans::EMPTY;
+            if !small_runs(&v, signed_area(&t), &area, &mut spans) {
+                continue;
+            }
+            assert_eq!(
+                spans.as_slice(),
+                want,
+                "{v:?} in rows {band:?}, width {width}"
+            );
+            small += 1;
+            empty += want.is_empty() as u64;
+            let on_edge = |i: Pixel, j: Pixel| {
+                let (px, py) = (
+                    (i as i32) * ONE as i32 + HALF as i32,
+                    (j as i32) * ONE as i32 + HALF as i32,
+                );
+                (0..3).any(|k| {
+                    let (a, b) = (v[k], v[(k + 1) % 3]);
+                    (b[0] - a[0]) as i64 * (py - a[1]) as i64
+                        == (b[1] - a[1]) as i64 * (px - a[0]) as i64
+                })
+            };
+            ties += area
+                .rows
+                .clone()
+                .any(|j| area.cols.clone().any(|i| on_edge(i, j))) as u64;
+        }
+        std::println!(
+            "{small} small triangles, {ties} with a centre on an edge line, {empty} empty"
+        );
+        assert!(
+            small > 200_000 && ties > 30_000 && empty > 50_000,
+            "{small} {ties} {empty}"
+        );
+    }
+
+    /// Both ways to an edge's range agree with the definition, at the ends of the values' range
+    /// and on random edges.
+    #[test]
+    fn edge_ranges_by_division_and_by_steps_agree() {
+        let mut next = crate::fixmath::xorshift(0x2d35_8dcc_aa6c_78a5u64);
+        let mut checked = 0;
+        let mut check = |f: i32, s: i32, width: u32| {
+            // Only rows whose every value fits (as in `small_runs`).
+            let fits = |k: u32| i32::try_from(f as i64 + k as i64 * s as i64).is_ok();
+            if !(0..width).all(fits) {
+                return;
+            }
+            checked += 1;
+            let inside = |k: u32| f as i64 + k as i64 * s as i64 >= 0;
+            let lo = (0..width)
+                .find(|&k| inside(k))
+                .unwrap_or(if s > 0 { width } else { 0 });
+            let hi = (lo..width).find(|&k| !inside(k)).unwrap_or(width);
+            let want = if (0..width).any(inside) {
+                (lo, hi)
+            } else {
+                (0, 0)
+            };
+            for (name, got) in [
+                ("divided", edge_range_divided(f, s, width)),
+                ("stepped", edge_range_stepped(f, s, width)),
+            ] {
+                let got = if got.0 < got.1 { got } else { (0, 0) };
+                assert_eq!(got, want, "{name}: f {f}, s {s}, width {width}");
+            }
+        };
+        let ends = [
+            i32::MIN,
+            i32::MIN + 1,
+            -(1 << 30),
+            -4097,
+            -4096,
+            -1,
+            0,
+            1,
+            4096,
+            i32::MAX,
+        ];
+        let steps = [
+            -(1 << 30) - 4096,
+            -(1 << 30),
+            -4096,
+            0,
+            4096,
+            1 << 30,
+            i32::MAX - 4095,
+        ];
+        for &f in &ends {
+            for &s in &steps {
+                for width in [1, 2, 8, 33] {
+                    check(f, s, width);
+                }
+            }
+        }
+        for _ in 0..400_000 {
+            let width = 1 + (next() % 40) as u32;
+            let s = ((next() % (1 << 18)) as i32 - (1 << 17)) << SUBPIXEL_BITS;
+            // Values a few steps either side of 0, and anywhere.
+            let f = if next() % 2 == 0 {
+                (next() as i32).wrapping_shr(next() as u32 % 32)
+            } else {
+                ((next() % 80) as i32 - 40)
+                    .wrapping_mul(s.wrapping_shr(2))
+                    .wrapping_add((next() % 7) as i32 - 3)
+            };
+            check(f, s, width);
+        }
+        assert!(checked > 100_000, "{checked} edges checked");
+    }
+
+    /// What is not small is left to the scanline.
+    #[test]
+    fn small_runs_leave_large_triangles() {
+        let q = |x: i32, y: i32| [x << SUBPIXEL_BITS, y << SUBPIXEL_BITS];
+        let runs = |v: [[i32; 2]; 3]| {
+            let t = v.map(|[x, y]| RasterVertex {
+                x,
+                y,
+                values: [0; 0],
+            });
+            let area = centre_box(&v, (0, 1 << 20), 1 << 20).unwrap();
+            let mut spans = Spans::EMPTY;
+            small_runs(&v, signed_area(&t), &area, &mut spans).then_some(spans.as_slice().len())
+        };
+        // X Y below 2^30: under 64 square pixels. (The eighth row's centre lies outside.)
+        assert_eq!(runs([q(0, 0), q(7, 0), q(0, 8)]), Some(7));
+        assert_eq!(runs([q(0, 0), q(8, 0), q(0, 8)]), None);
+        assert_eq!(runs([q(0, 0), q(7, 0), q(0, 9)]), None); // nine rows
+                                                             // A quarter-pixel strip just under 2^19 (128 px) long, and one that long.
+        let f = |x: f64, y: f64| [(x * ONE as f64) as i32, (y * ONE as f64) as i32];
+        let strip = |long: f64| runs([f(0.0, 0.375), f(long, 0.375), f(0.0, 0.625)]);
+        assert_eq!(strip(127.75), Some(1));
+        assert_eq!(strip(128.0), None);
     }
 
     #[test]

@@ -3,11 +3,12 @@
 
 use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
-use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide, shl_u64, shr_i64};
+use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide, shl_u64};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{
-    fill_triangle, planes, signed_area, Pixel, Planes, RasterVertex, PLANE_FRACTION,
+    centre_box, fill_triangle, planes, signed_area, small_runs, Pixel, PixelBox, Planes,
+    RasterVertex, Spans, PLANE_FRACTION,
 };
 use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
@@ -574,8 +575,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mesh = &self.scene.mesh;
         let triangles = mesh.triangles();
         let walk = self.band_walk(&band);
-        // One triangle's planes at a time, kept here for the whole band.
-        let mut planes = Planes::ZERO;
+        // One triangle's planes and spans at a time, kept here for the whole band.
+        let mut scratch = Scratch {
+            planes: Planes::ZERO,
+            spans: Spans::EMPTY,
+        };
         let mut n = 0;
         while n < triangles.len() {
             if let Some(walk) = &walk {
@@ -638,9 +642,15 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                         continue;
                     }
                 }
+                // A small triangle's covered runs, found without a division: one that covers no
+                // pixel centre is done before any setup.
+                let small = small_runs(&screen, det, &area, &mut scratch.spans);
+                if small && scratch.spans.as_slice().is_empty() {
+                    continue;
+                }
                 let corners = attrs.corners(self, idx, &pv);
                 let scale = self.attribute_values(&mut rv, &corners, depth, A::AFFINE_SLACK);
-                self.fill(&rv, &band, width, scale, sink, &mut planes);
+                self.fill(&rv, &band, width, scale, sink, &mut scratch, small);
                 continue;
             }
             let corner = attrs.corners(self, idx, &pv);
@@ -654,7 +664,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     [&again[0], &again[1], &again[2]]
                 }
             };
-            self.draw_clipped::<K, N, A>(&pv, corner, clipped, &band, sink, &mut planes);
+            self.draw_clipped::<K, N, A>(&pv, corner, clipped, &band, sink, &mut scratch);
         }
     }
 
@@ -670,7 +680,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         clipped: u8,
         band: &Range<Pixel>,
         sink: &mut impl Sink<N>,
-        planes: &mut Planes<N>,
+        scratch: &mut Scratch<N>,
     ) {
         let width = self.width() as i64;
         const { assert!(K <= CLIP_ATTRS) };
@@ -713,7 +723,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             }
         }
         for i in 1..rv.len() - 1 {
-            self.fill(&fan(i), band, width, scale, sink, planes);
+            self.fill(&fan(i), band, width, scale, sink, scratch, false);
         }
     }
 
@@ -736,13 +746,15 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let all = self.options.precision == Precision::Affine;
         let flat = !all && nearly_flat(attrs, depth.max - depth.min, depth.min, slack);
         for (r, a) in rv.iter_mut().zip(attrs) {
-            let d = r.values[0] as i64;
+            // s <= 16 (d_max <= 2^30) and d < 2^(s + 15): dd = d 2^(16 - s) is below 2^31.
+            let dd = r.values[0] << (16 - s);
             for k in 0..K {
                 r.values[1 + k] = if all || (flat && slack[k] > 0) {
                     a[k] // screen-space affine: the attribute itself
                 } else {
-                    let aw = mul_wide(a[k], d as i32); // < 2^46
-                    shr_i64(aw + (shl_u64(1, s) >> 1) as i64, s) as i32
+                    // round(a d / 2^s) = floor((a dd + 2^15) / 2^16): a constant shift.
+                    let aw = mul_wide(a[k], dd); // < 2^47
+                    ((aw + (1 << 15)) >> 16) as i32
                 };
             }
         }
@@ -753,10 +765,13 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
     }
 
-    /// Fills one triangle of the band through its planes, made into `planes_t` (the band's, kept
+    /// Fills one triangle of the band through its planes, made into the band's `scratch` (kept
     /// from triangle to triangle; one copy per shading, shared by the clipped and unclipped
-    /// paths).
+    /// paths): over the spans `scratch` holds for a `small` one (see [`small_runs`]), else
+    /// row by row, a few rows at a time. Either way the spans reach the sink through one
+    /// [`draw_spans`], whose per-pixel loop is compiled once.
     #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
     fn fill<const N: usize>(
         &self,
         t: &[RasterVertex<N>; 3],
@@ -764,13 +779,44 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         width: i64,
         scale: Scale,
         sink: &mut impl Sink<N>,
-        planes_t: &mut Planes<N>,
+        scratch: &mut Scratch<N>,
+        small: bool,
     ) {
-        if planes(t, planes_t) {
+        let Scratch { planes: p, spans } = scratch;
+        if !planes(t, p) {
+            return;
+        }
+        if !small {
+            spans.clear();
             fill_triangle(t, band.clone(), width as Pixel, |j, i0, i1| {
-                sink.span(planes_t, j, i0, i1, scale)
+                if let Err(span) = spans.push((j, i0, i1)) {
+                    draw_spans(sink, p, spans, scale);
+                    spans.clear();
+                    let _ = spans.push(span); // room again
+                }
             });
         }
+        draw_spans(sink, p, spans, scale);
+    }
+}
+
+/// A band's scratch for one triangle at a time: its planes and covered spans.
+struct Scratch<const N: usize> {
+    planes: Planes<N>,
+    spans: Spans,
+}
+
+/// Sends `spans` to `sink` with the triangle's `planes` and their scale. Out of line: the
+/// sink's per-pixel loop (the shading) is compiled here alone.
+#[inline(never)]
+fn draw_spans<const N: usize>(
+    sink: &mut impl Sink<N>,
+    planes: &Planes<N>,
+    spans: &Spans,
+    scale: Scale,
+) {
+    for &(j, i0, i1) in spans.as_slice() {
+        sink.span(planes, j, i0, i1, scale);
     }
 }
 
@@ -897,51 +943,6 @@ fn next_reaching<I: VertexIndex>(triangles: &[[I; 3]], from: usize, walk: &BandW
     from + skipped.unwrap_or(rest.len())
 }
 
-/// The pixel centres of a band that an unclipped triangle's bounding box holds: columns
-/// `cols` and rows `rows` (half-open, non-empty).
-#[derive(Clone, Debug)]
-struct PixelBox {
-    cols: Range<Pixel>,
-    rows: Range<Pixel>,
-}
-
-impl PixelBox {
-    /// At most 32 pixels on a side: small enough to scan cheaply before any setup.
-    #[inline]
-    fn is_small(&self) -> bool {
-        self.cols.end - self.cols.start <= 32 && self.rows.end - self.rows.start <= 32
-    }
-}
-
-/// The pixel centres of the band `rows` (`first..end`) of an image `width` pixels wide inside
-/// an unclipped triangle's bounding box, or `None` when there are none: the cheap test that
-/// skips the many triangles of a dense mesh that cover no pixel, before any setup.
-#[inline]
-fn centre_box(
-    screen: &[[i32; 2]; 3],
-    (first_row, end_row): (Pixel, Pixel),
-    width: Pixel,
-) -> Option<PixelBox> {
-    let (mut lo, mut hi) = ([i32::MAX; 2], [i32::MIN; 2]);
-    for s in screen {
-        for c in 0..2 {
-            lo[c] = lo[c].min(s[c]);
-            hi[c] = hi[c].max(s[c]);
-        }
-    }
-    // The first centre at or after lo, in pixels: ceil((lo - 1/2) / 1) in Q.12; a centre lies
-    // in [lo, hi) along each axis (the fill rule draws none at the far edge), within the band.
-    // Screen coordinates are below 2^27 in magnitude: no overflow.
-    let first =
-        |v: i32| (((v + (ONE_PIXEL - 1 - HALF_PIXEL) as i32) >> SUBPIXEL_BITS).max(0)) as Pixel;
-    let cols = first(lo[0])..first(hi[0]).min(width);
-    let rows = first(lo[1]).max(first_row)..first(hi[1]).min(end_row);
-    (cols.start < cols.end && rows.start < rows.end).then_some(PixelBox { cols, rows })
-}
-
-const ONE_PIXEL: i64 = 1 << SUBPIXEL_BITS;
-const HALF_PIXEL: i64 = ONE_PIXEL / 2;
-
 /// Where `draw` sends a triangle's covered runs.
 trait Sink<const N: usize> {
     /// A run of pixels `i0..i1` of row `j`, with the triangle's planes and their scale.
@@ -955,8 +956,7 @@ trait Sink<const N: usize> {
     /// convex combination (at most `d_max`) up to the planes' error (see `raster::planes`):
     /// below `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per step from the origin (at most 66
     /// steps here) plus 2^-12, for any shape (slivers take the exact path), far inside the
-    /// margin. The key is monotonic in the value, so the
-    /// skip changes no pixel.
+    /// margin. The key is monotonic in the value, so the skip changes no pixel.
     fn hidden(&self, _area: &PixelBox, _key: u32) -> bool {
         false
     }
