@@ -2,10 +2,21 @@
 //! powers. Every helper states its input range and its worst error against f64, as measured by
 //! the sweeps in this module's tests.
 
-/// `floor(sqrt(x))`, exact for every `u64`: digit by digit, two bits of `x` a step. A short
-/// loop (it runs a few times a frame, for the camera basis) where the library's `u64::isqrt`
-/// is 600 bytes of Thumb code.
+/// `floor(sqrt(x))`, exact for every `u64`: the library's `u64::isqrt` on 64-bit targets,
+/// [`isqrt_u64_digits`] on others, where the library's is 600 bytes of Thumb code (the root
+/// is taken a few times a frame there, for the camera basis).
+#[inline]
 pub const fn isqrt_u64(x: u64) -> u32 {
+    if cfg!(target_pointer_width = "64") {
+        x.isqrt() as u32 // below 2^32
+    } else {
+        isqrt_u64_digits(x)
+    }
+}
+
+/// [`isqrt_u64`] digit by digit, two bits of `x` a step: a short loop (any target; tested
+/// against the library's root).
+pub const fn isqrt_u64_digits(x: u64) -> u32 {
     let (mut rem, mut root) = (x, 0u64);
     let mut bit = 1u64 << 62;
     while bit > x {
@@ -826,6 +837,7 @@ mod tests {
         });
         let random = (0..200_000).map(|_| next() >> (next() % 64));
         for x in squares.chain(random).chain([u64::MAX, u64::MAX - 1]) {
+            assert_eq!(isqrt_u64_digits(x), x.isqrt() as u32, "{x}");
             assert_eq!(isqrt_u64(x), x.isqrt() as u32, "{x}");
         }
     }
