@@ -5,7 +5,10 @@
 //! pixel at or right of it is `ceil(x - 0.5)`, stepped from row to row with an integer
 //! quotient and remainder (no drift). Rows are drawn for `y_top <= j + 0.5 < y_bottom` and
 //! pixels for `x_left <= i + 0.5 < x_right`: the top-left rule, so triangles sharing an edge
-//! never both draw, nor both miss, a pixel.
+//! never both draw, nor both miss, a pixel. A small triangle (a few pixels across, as most of a
+//! dense mesh's are) takes the same spans from its three edge functions at each row's first
+//! pixel centre instead of the walk down its edges, with the rule written per edge
+//! (`small_runs`).
 //!
 //! Each interpolated quantity is a plane `v(x, y)` over the screen, kept as `v * 2^F` in a
 //! wrapping `i64` accumulator (`F = PLANE_FRACTION`). Values at drawn pixel centres are convex
