@@ -602,8 +602,9 @@ pub const MAX_SCREEN: i32 = 1 << 27;
 
 /// The covered pixel runs of one screen-space triangle (corners in Q.12 pixels, within
 /// ±[`MAX_SCREEN`]): calls `span(row, first, end)` for each row of `rows` with a non-empty
-/// run inside `0..width`, by the same fill rule as the renderer. Returns `false`, drawing
-/// nothing, for corners out of range.
+/// run inside `0..width`, by the same fill rule and the same code as the renderer (a small
+/// triangle's spans from its edge functions, a larger one's by the edge walk). Returns `false`,
+/// drawing nothing, for corners out of range.
 ///
 /// ```
 /// let mut covered = 0;
@@ -634,7 +635,22 @@ pub fn triangle_spans(
     // Covered pixels lie within 2^15 of the origin (the corners' range): clamping the rows and
     // the width to 2^20 changes nothing and keeps them in a `Pixel`.
     let c = |a: i64| a.clamp(-(1 << 20), 1 << 20) as Pixel;
-    fill_triangle(&v, c(rows.start)..c(rows.end), c(width), |j, i0, i1| {
+    let (rows, width) = (c(rows.start)..c(rows.end), c(width));
+    // As `Frame::draw` does for rows from 0 on: the centres of the corners' box first, then a
+    // small triangle's spans without the walk.
+    if rows.start >= 0 {
+        let Some(area) = centre_box(&corners, (rows.start, rows.end), width) else {
+            return true; // no pixel centre in the box: nothing covered
+        };
+        let mut spans = Spans::EMPTY;
+        if small_runs(&corners, signed_area(&v), &area, &mut spans) {
+            for &(j, i0, i1) in spans.as_slice() {
+                span(j as i64, i0 as i64, i1 as i64);
+            }
+            return true;
+        }
+    }
+    fill_triangle(&v, rows, width, |j, i0, i1| {
         span(j as i64, i0 as i64, i1 as i64)
     });
     true
