@@ -220,8 +220,8 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3], p: &mut Planes<N>
 #[cold]
 #[inline(never)]
 fn sliver_steps(a: i64, b: i64, r: i64, e: i32, (ox, oy): (i64, i64)) -> (i64, i64, i64) {
-    let (ar, br) = (wide_product(a, r), wide_product(b, r)); // below 2^93
-                                                             // |ox|, |oy| < 2^11: each term below 2^104.
+    // a r and b r below 2^93; |ox|, |oy| < 2^11, so each offset term is below 2^104.
+    let (ar, br) = (wide_product(a, r), wide_product(b, r));
     let offset = wide_product_i128(ar, ox) + wide_product_i128(br, oy);
     let sh = 27 + e; // >= -4
     (
@@ -283,9 +283,9 @@ impl Edge {
         let k = xa >> SUBPIXEL_BITS;
         let xr = xa & (ONE as i32 - 1);
         let dyc = ((j as i32) << SUBPIXEL_BITS) + HALF as i32 - ya; // [0, dy)
-        let xh = xr - HALF as i32; // [-2^11, 2^11)
-                                   // |xr - h| < 2^12 and |yc - ya| < dy: each term below 2^56, divisor below 2^32; the
-                                   // quotient is within 2^28 + 2^11 of 0, so its ceiling in pixels fits i32.
+        let xh = xr - HALF as i32;
+        // xh = xr - h in [-2^11, 2^11) and |yc - ya| < dy: each term below 2^56, divisor below
+        // 2^32; the quotient is within 2^28 + 2^11 of 0, so its ceiling in pixels fits i32.
         let num_r = mul_wide(xh, dy) + mul_wide(dyc, dx);
         let c = ceil_div(num_r, dy as u32) as i32;
         let f_r = ceil_div_one(c);
@@ -985,8 +985,9 @@ mod tests {
         // X Y below 2^30: under 64 square pixels. (The eighth row's centre lies outside.)
         assert_eq!(runs([q(0, 0), q(7, 0), q(0, 8)]), Some(7));
         assert_eq!(runs([q(0, 0), q(8, 0), q(0, 8)]), None);
-        assert_eq!(runs([q(0, 0), q(7, 0), q(0, 9)]), None); // nine rows
-                                                             // A quarter-pixel strip just under 2^19 (128 px) long, and one that long.
+        // Nine rows.
+        assert_eq!(runs([q(0, 0), q(7, 0), q(0, 9)]), None);
+        // A quarter-pixel strip just under 2^19 (128 px) long, and one that long.
         let f = |x: f64, y: f64| [(x * ONE as f64) as i32, (y * ONE as f64) as i32];
         let strip = |long: f64| runs([f(0.0, 0.375), f(long, 0.375), f(0.0, 0.625)]);
         assert_eq!(strip(127.75), Some(1));

@@ -642,8 +642,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                         continue;
                     }
                 }
-                // A small triangle's covered runs, found without a division: one that covers no
-                // pixel centre is done before any setup.
+                // A small triangle's covered spans, from its edge functions (see `small_runs`):
+                // one that covers no pixel centre is done before any setup.
                 let small = small_runs(&screen, det, &area, &mut scratch.spans);
                 if small && scratch.spans.as_slice().is_empty() {
                     continue;
