@@ -72,15 +72,14 @@ pub enum Error {
         /// Image height.
         height: usize,
     },
-    /// Row bytes given to [`Frame::new_streaming_baked`](crate::Frame::new_streaming_baked)
-    /// are not those of this scene, camera and image size.
+    /// Row bytes given to [`BakedRows::new`](crate::BakedRows::new) are not those of this
+    /// scene, camera and image size.
     StaleRows {
         /// The first vertex whose byte differs.
         vertex: usize,
     },
-    /// Triangle top row bytes given to
-    /// [`Frame::new_streaming_baked`](crate::Frame::new_streaming_baked) are not those of its
-    /// row bytes.
+    /// Triangle top row bytes given to [`BakedRows::new`](crate::BakedRows::new) are not those
+    /// of its row bytes.
     StaleTops {
         /// The first triangle whose byte differs.
         triangle: usize,
@@ -106,7 +105,7 @@ pub enum BufferKind {
     Normals,
     /// Triangle order scratch.
     Order,
-    /// Per-triangle top row bytes (see `Frame::new_streaming_baked`).
+    /// Per-triangle top row bytes (see `BakedRows::new`).
     TriangleTops,
 }
 

@@ -96,7 +96,7 @@ pub mod vertex;
 pub use camera::{Camera, Projection, DEFAULT_NEAR};
 pub use error::{BufferKind, Error};
 pub use normals::vertex_normals;
-pub use render::{row_group_shift, Frame, Scene, DEPTH_ONE};
+pub use render::{row_group_shift, BakedRows, Frame, Scene, DEPTH_ONE};
 pub use scene::{
     Color, Components, Culling, Lens, Light, Material, Mesh, Normal, Options, Position, Precision,
     Shading, VertexIndex, MAX_COORD, MAX_IMAGE_DIM, MAX_LIGHTS, MAX_LIGHT_COORD,

@@ -44,6 +44,71 @@ pub struct Scene<'a, I: VertexIndex> {
     pub background: Rgb888,
 }
 
+/// Row bytes made by [`Frame::row_groups`] (kept in flash, say: `fixshade bake` writes them),
+/// checked against their scene and image size, for [`Frame::new_streaming_baked`]. They are
+/// checked once, here, rather than for every frame: this borrows the scene, so its mesh and
+/// camera, on which the bytes depend, cannot change while it lives.
+///
+/// A scene with a fixed camera renders every frame from one check; the check costs about one
+/// vertex transform per vertex (see the README's "Firmware" section for its count on a
+/// Cortex-M0).
+#[derive(Clone, Copy, Debug)]
+pub struct BakedRows<'a, I: VertexIndex> {
+    scene: &'a Scene<'a, I>,
+    width: usize,
+    height: usize,
+    rows: &'a [u8],
+    tops: &'a [u8],
+    shift: u32,
+    /// The largest row-group span of a triangle.
+    reach: u8,
+}
+
+impl<'a, I: VertexIndex> BakedRows<'a, I> {
+    /// Checks `rows` (one byte per vertex) and `tops` (one per triangle), made by
+    /// [`Frame::row_groups`], against `scene` at `width x height`: each byte against its
+    /// vertex or triangle, the same work as computing it. Bytes of another mesh, camera, lens
+    /// or image size give [`Error::StaleRows`] or [`Error::StaleTops`], never a wrong image;
+    /// a count that is not the mesh's gives [`Error::BufferSize`].
+    pub fn new(
+        scene: &'a Scene<'a, I>,
+        width: usize,
+        height: usize,
+        rows: &'a [u8],
+        tops: &'a [u8],
+    ) -> Result<Self, Error> {
+        let frame = Frame::for_rows(scene, width, height, rows.len())?;
+        let triangles = scene.mesh.triangles();
+        check_tops(triangles.len(), tops.len())?;
+        let shift = row_group_shift(height);
+        if let Some(vertex) = (0..rows.len()).find(|&k| rows[k] != frame.row_group(k, shift)) {
+            return Err(Error::StaleRows { vertex });
+        }
+        let mut reach = 0;
+        for (triangle, (t, &baked)) in triangles.iter().zip(tops).enumerate() {
+            let (top, span) = triangle_top(rows, t);
+            if top != baked {
+                return Err(Error::StaleTops { triangle });
+            }
+            reach = reach.max(span);
+        }
+        Ok(BakedRows {
+            scene,
+            width,
+            height,
+            rows,
+            tops,
+            shift,
+            reach,
+        })
+    }
+
+    /// The scene the bytes were checked against.
+    pub fn scene(&self) -> &'a Scene<'a, I> {
+        self.scene
+    }
+}
+
 /// Where a frame's vertex-stage results live.
 #[derive(Debug)]
 enum Vertices<'a> {
@@ -204,41 +269,24 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         Ok(frame)
     }
 
-    /// [`Frame::new_streaming`] from row bytes made before by [`Frame::row_groups`] for the
-    /// same scene and image size, so that they can live in flash (`fixshade bake` writes them)
-    /// and the frame takes no RAM per vertex, and with each triangle's top row byte (`tops`,
-    /// from the same call), on which the band walk skips most triangles with one load. Each
-    /// byte is checked against its vertex or triangle, the same work as computing it: bytes of
-    /// another mesh, camera, lens or image size give [`Error::StaleRows`] or
-    /// [`Error::StaleTops`], never a wrong image.
-    pub fn new_streaming_baked(
-        scene: &'a Scene<'a, I>,
-        options: Options,
-        width: usize,
-        height: usize,
-        rows: &'a [u8],
-        tops: &'a [u8],
-    ) -> Result<Self, Error> {
-        let mut frame = Frame::check(scene, options, width, height, rows.len())?;
-        let triangles = scene.mesh.triangles();
-        check_tops(triangles.len(), tops.len())?;
-        let shift = row_group_shift(height);
-        if let Some(vertex) = (0..rows.len()).find(|&k| rows[k] != frame.row_group(k, shift)) {
-            return Err(Error::StaleRows { vertex });
-        }
-        let mut reach = 0;
-        for (triangle, (t, &baked)) in triangles.iter().zip(tops).enumerate() {
-            let (top, span) = triangle_top(rows, t);
-            if top != baked {
-                return Err(Error::StaleTops { triangle });
-            }
-            reach = reach.max(span);
-        }
+    /// [`Frame::new_streaming`] from row bytes made before by [`Frame::row_groups`] and checked
+    /// once by [`BakedRows::new`], so that they can live in flash (`fixshade bake` writes them)
+    /// and the frame takes no RAM per vertex; each triangle's top row byte lets the band walk
+    /// skip most triangles with one load. The frame is of the scene and image size the bytes
+    /// were checked for, so making it checks only `options`.
+    pub fn new_streaming_baked(baked: &BakedRows<'a, I>, options: Options) -> Result<Self, Error> {
+        let mut frame = Frame::check(
+            baked.scene,
+            options,
+            baked.width,
+            baked.height,
+            baked.rows.len(),
+        )?;
         frame.vertices = Vertices::Rows {
-            rows,
-            shift,
-            tops,
-            reach,
+            rows: baked.rows,
+            shift: baked.shift,
+            tops: baked.tops,
+            reach: baked.reach,
         };
         Ok(frame)
     }
@@ -254,17 +302,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         rows: &mut [u8],
         tops: &mut [u8],
     ) -> Result<(), Error> {
-        // Row bytes do not depend on the shading: any one built in will do (at least one is).
-        let shading = if Shading::Phong.is_built() {
-            Shading::Phong
-        } else {
-            Shading::Gouraud
-        };
-        let options = Options {
-            shading,
-            ..Options::default()
-        };
-        let frame = Frame::check(scene, options, width, height, rows.len())?;
+        let frame = Frame::for_rows(scene, width, height, rows.len())?;
         let triangles = scene.mesh.triangles();
         check_tops(triangles.len(), tops.len())?;
         let shift = row_group_shift(height);
@@ -275,6 +313,26 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             *out = triangle_top(rows, t).0;
         }
         Ok(())
+    }
+
+    /// A frame for finding row bytes only: they do not depend on the options, so any shading
+    /// built in will do (at least one is).
+    fn for_rows(
+        scene: &'a Scene<'a, I>,
+        width: usize,
+        height: usize,
+        vertices: usize,
+    ) -> Result<Self, Error> {
+        let shading = if Shading::Phong.is_built() {
+            Shading::Phong
+        } else {
+            Shading::Gouraud
+        };
+        let options = Options {
+            shading,
+            ..Options::default()
+        };
+        Frame::check(scene, options, width, height, vertices)
     }
 
     /// Vertex `k`'s row group (its screen row `>> shift`), or [`ROW_UNKNOWN`] if it needs

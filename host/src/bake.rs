@@ -6,7 +6,7 @@
 //! vertex of scratch (60 KB for the course mesh), more than a 16 KiB part has. Triangles are
 //! written in the core's front-to-back order for the baked camera, and each vertex's row byte
 //! for a streaming frame is baked too, with each triangle's top row byte (`ROWS` and `TOPS`,
-//! checked by `Frame::new_streaming_baked`), so a small part keeps none of them in RAM.
+//! checked by `BakedRows::new`), so a small part keeps none of them in RAM.
 
 use crate::convert::CoreScene;
 use crate::scene::{SceneDesc, SceneError};
@@ -94,10 +94,7 @@ pub fn bake(
     Frame::row_groups(&s.scene()?, s.width, s.height, &mut rows, &mut tops)
         .map_err(|e| SceneError(format!("row groups: {e}")))?;
     let bytes = |o: &mut String, doc: &str, name: &str, len: &str, v: &[u8]| {
-        let _ = writeln!(
-            o,
-            "/// {doc} for `Frame::new_streaming_baked` at WIDTH x HEIGHT."
-        );
+        let _ = writeln!(o, "/// {doc} for `BakedRows::new` at WIDTH x HEIGHT.");
         let _ = writeln!(o, "pub static {name}: [u8; {len}] = [");
         for chunk in v.chunks(32) {
             let line: Vec<String> = chunk.iter().map(|r| r.to_string()).collect();

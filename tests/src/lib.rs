@@ -148,8 +148,8 @@ pub fn add_sphere(scene: &mut SceneDesc, centre: [f64; 3], r: f64, color: [f64; 
 pub mod fuzzing {
     use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};
     use fixshade_core::{
-        Camera, Components, Culling, Frame, Lens, Light, Material, Mesh, Options, Precision,
-        ProjectedVertex, Rgb565, Rgb888, Scene, Shading, VertexSlot,
+        BakedRows, Camera, Components, Culling, Frame, Lens, Light, Material, Mesh, Options,
+        Precision, ProjectedVertex, Rgb565, Rgb888, Scene, Shading, VertexSlot,
     };
 
     /// Reads numbers from bytes; zeros once they run out.
@@ -321,8 +321,10 @@ pub mod fuzzing {
             // And from baked row and top bytes, whose walk skips on the top bytes.
             let (mut baked_rows, mut tops) = (vec![0u8; scratch_len], vec![0u8; nt]);
             if Frame::row_groups(&scene, w, h, &mut baked_rows, &mut tops).is_ok() {
-                let baked = Frame::new_streaming_baked(&scene, options, w, h, &baked_rows, &tops);
-                let baked = baked.expect("bytes from row_groups are accepted");
+                let checked = BakedRows::new(&scene, w, h, &baked_rows, &tops);
+                let checked = checked.expect("bytes from row_groups are accepted");
+                let baked = Frame::new_streaming_baked(&checked, options);
+                let baked = baked.expect("a frame of checked bytes is made");
                 let band = baked.render_band_with_cache(y0..y1, &mut cs, &mut ds, &mut cache);
                 assert_eq!(full.is_ok(), band.is_ok(), "{full:?} {band:?}");
                 assert!(

@@ -5,7 +5,7 @@ use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Size};
 use embedded_graphics_core::pixelcolor::{PixelColor, Rgb565, Rgb888};
 use embedded_graphics_core::Pixel;
-use fixshade_core::{draw_band, Frame, ProjectedVertex, VertexSlot};
+use fixshade_core::{draw_band, BakedRows, Frame, ProjectedVertex, VertexSlot};
 use fixshade_tests::*;
 use std::convert::Infallible;
 
@@ -275,10 +275,11 @@ fn streaming_frames_clip_like_cached_frames() {
     }
 }
 
-/// Baked row bytes (`Frame::row_groups`, then `Frame::new_streaming_baked`) give the streaming
-/// frame's pixels at every band height, with the walk skipping triangles on their top bytes;
-/// bytes of another camera or image size, or one byte changed, are refused with the vertex or
-/// triangle named, and a wrong count of top bytes is a buffer size error.
+/// Baked row bytes (`Frame::row_groups`, checked by `BakedRows::new`, then any number of
+/// `Frame::new_streaming_baked`) give the streaming frame's pixels at every band height and
+/// with either shading from one check, with the walk skipping triangles on their top bytes;
+/// bytes of another image size, or one byte changed, are refused with the vertex or triangle
+/// named, and a wrong count of row or top bytes is a buffer size error.
 #[test]
 fn baked_rows_match_and_stale_rows_are_refused() {
     let mut scenes = vec![fixshade::load::default_scene().unwrap()];
@@ -300,7 +301,9 @@ fn baked_rows_match_and_stale_rows_are_refused() {
         Frame::row_groups(&s, w, h, &mut rows, &mut tops).unwrap();
         let mut computed = vec![0u8; nv];
         let streaming = Frame::new_streaming(&s, o, w, h, &mut computed).unwrap();
-        let baked = Frame::new_streaming_baked(&s, o, w, h, &rows, &tops).unwrap();
+        let checked = BakedRows::new(&s, w, h, &rows, &tops).unwrap();
+        assert!(std::ptr::eq(checked.scene(), &s));
+        let baked = Frame::new_streaming_baked(&checked, o).unwrap();
         // No vertex cache: `render_band`.
         let image = |f: &Frame<'_, u32>, band: usize| render_in_bands(f, (w, h), band, &mut []).0;
         for band in [1, 3, 7, 8, 64] {
@@ -309,34 +312,46 @@ fn baked_rows_match_and_stale_rows_are_refused() {
                 "{w}x{h}: baked rows, other pixels in bands of {band}"
             );
         }
+        // Another frame from the same check, with the other shading.
+        let phong = opts(
+            fixshade_core::Shading::Phong,
+            fixshade_core::Components::ALL,
+        );
+        let mut computed = vec![0u8; nv];
+        let streaming = Frame::new_streaming(&s, phong, w, h, &mut computed).unwrap();
+        let baked = Frame::new_streaming_baked(&checked, phong).unwrap();
+        assert!(
+            image(&baked, 7) == image(&streaming, 7),
+            "{w}x{h}: baked rows, other Phong pixels"
+        );
 
         // Another image height moves the rows of the scene's vertices.
         let (mut taller, mut taller_tops) = (vec![0u8; nv], vec![0u8; nt]);
         Frame::row_groups(&s, w, h + 40, &mut taller, &mut taller_tops).unwrap();
         let first = taller.iter().zip(&rows).position(|(a, b)| a != b).unwrap();
         assert_eq!(
-            Frame::new_streaming_baked(&s, o, w, h, &taller, &tops).unwrap_err(),
+            BakedRows::new(&s, w, h, &taller, &tops).unwrap_err(),
             fixshade_core::Error::StaleRows { vertex: first }
         );
         let mut changed = rows.clone();
         let k = changed.len() / 2;
         changed[k] ^= 1;
-        let err = Frame::new_streaming_baked(&s, o, w, h, &changed, &tops).unwrap_err();
+        let err = BakedRows::new(&s, w, h, &changed, &tops).unwrap_err();
         assert_eq!(err, fixshade_core::Error::StaleRows { vertex: k });
         assert!(err.to_string().contains(&format!("vertex {k}")), "{err}");
         let mut changed = tops.clone();
         let t = changed.len() / 3;
         changed[t] = changed[t].wrapping_add(1);
-        let err = Frame::new_streaming_baked(&s, o, w, h, &rows, &changed).unwrap_err();
+        let err = BakedRows::new(&s, w, h, &rows, &changed).unwrap_err();
         assert_eq!(err, fixshade_core::Error::StaleTops { triangle: t });
         assert!(err.to_string().contains(&format!("triangle {t}")), "{err}");
         // One byte too few is a buffer size error, as for every other buffer.
         assert!(matches!(
-            Frame::new_streaming_baked(&s, o, w, h, &rows[1..], &tops),
+            BakedRows::new(&s, w, h, &rows[1..], &tops),
             Err(fixshade_core::Error::BufferSize { .. })
         ));
         assert_eq!(
-            Frame::new_streaming_baked(&s, o, w, h, &rows, &tops[1..]).unwrap_err(),
+            BakedRows::new(&s, w, h, &rows, &tops[1..]).unwrap_err(),
             fixshade_core::Error::BufferSize {
                 buffer: fixshade_core::BufferKind::TriangleTops,
                 expected: nt,
