@@ -130,10 +130,12 @@ enum Vertices<'a> {
 /// Row-group byte of a vertex that needs clipping (or lies beyond the last group).
 const ROW_UNKNOWN: u8 = 255;
 
-/// A row group's side of a band (see [`Frame::band_sides`]): before its first row group.
+/// A row group's side of a band (see [`BandWalk::sides`]): before its first row group.
 const ABOVE: u8 = 1;
 /// After its last row group.
 const BELOW: u8 = 2;
+/// A flag beside the side: a triangle with this top row byte may reach the band.
+const TOP_REACHES: u8 = 4;
 
 /// A triangle's top row byte and group span from its corners' row bytes: the least group and
 /// `max - min`, or (255, 0) when a corner needs clipping. Corner indices were checked by the
@@ -466,14 +468,13 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mut sides = [0; 256];
         sides[..first].fill(ABOVE);
         sides[last + 1..ROW_UNKNOWN as usize].fill(BELOW);
-        Some(BandWalk {
-            rows,
-            sides,
-            first: first as u8,
-            last: last as u8,
-            tops,
-            reach,
-        })
+        // A triangle spans at most `reach` groups from its top: tops from `first - reach` to
+        // `last` may reach the band, and `ROW_UNKNOWN` (a corner needs clipping) always may.
+        for side in &mut sides[first.saturating_sub(reach as usize)..=last] {
+            *side |= TOP_REACHES;
+        }
+        sides[ROW_UNKNOWN as usize] |= TOP_REACHES;
+        Some(BandWalk { rows, sides, tops })
     }
 
     /// Image width in pixels.
@@ -959,15 +960,11 @@ struct BandWalk<'a> {
     /// The frame's row bytes, one per vertex.
     rows: &'a [u8],
     /// Each row group's side of the band: [`ABOVE`] before its first group, [`BELOW`] after
-    /// its last (up to 254), 0 for the band's own groups and for [`ROW_UNKNOWN`].
+    /// its last (up to 254), 0 for the band's own groups and for [`ROW_UNKNOWN`]; with
+    /// [`TOP_REACHES`] set where a triangle with that top byte may reach the band.
     sides: [u8; 256],
-    /// The band's first and last row groups.
-    first: u8,
-    last: u8,
     /// Each triangle's top row byte, or empty (see [`Vertices::Rows`]).
     tops: &'a [u8],
-    /// The largest group span of a triangle.
-    reach: u8,
 }
 
 /// For a streaming frame (its vertices' row groups in `walk`), the first triangle at or after
@@ -979,21 +976,21 @@ struct BandWalk<'a> {
 /// corner in the band or needing clipping (`ROW_UNKNOWN`) has side 0, so its triangles always
 /// pass. With top bytes, a triangle whose top group comes after the band's last, or whose top
 /// plus `reach` comes before the band's first, has all its corners on one side: it is passed
-/// over on that byte alone (a top of `ROW_UNKNOWN` always goes on to the corners).
+/// over on that byte alone, one table load (a top of `ROW_UNKNOWN` always goes on to the
+/// corners).
 #[inline(never)]
 fn next_reaching<I: VertexIndex>(triangles: &[[I; 3]], from: usize, walk: &BandWalk<'_>) -> usize {
     // Corner indices are below the vertex count (the mesh checks them), which is the row bytes'
     // length (the frame checks it): `get` never misses, and keeps the loop panic-free.
-    let rows = walk.rows;
-    let side = |i: I| walk.sides[rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN) as usize];
-    let reaches = |t: &[I; 3]| side(t[0]) & side(t[1]) & side(t[2]) == 0;
+    let (rows, sides) = (walk.rows, &walk.sides);
+    let side = |i: I| sides[rows.get(i.index()).copied().unwrap_or(ROW_UNKNOWN) as usize];
+    let reaches = |t: &[I; 3]| side(t[0]) & side(t[1]) & side(t[2]) & (ABOVE | BELOW) == 0;
     let rest = triangles.get(from..).unwrap_or_default();
     let tops = walk.tops.get(from..).unwrap_or_default();
     let skipped = if tops.len() == rest.len() && !rest.is_empty() {
-        // Groups are below 255, so top + reach fits u16.
-        let (first, last, reach) = (walk.first as u16, walk.last, walk.reach as u16);
-        rest.iter().zip(tops).position(|(t, &top)| {
-            (top == ROW_UNKNOWN || (top <= last && top as u16 + reach >= first)) && reaches(t)
+        // The triangle is looked at only once its top byte passes.
+        tops.iter().enumerate().position(|(k, &top)| {
+            sides[top as usize] & TOP_REACHES != 0 && rest.get(k).is_some_and(reaches)
         })
     } else {
         rest.iter().position(reaches)
