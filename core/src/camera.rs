@@ -1,6 +1,8 @@
 //! Stage 2: the look-at camera and the pinhole projection.
 
-use crate::fixmath::{div_i128, div_i64_u32, mul_i64_i32, mul_wide, normalize_q30_i64, Divisor};
+use crate::fixmath::{
+    div_i128, div_i64_u32, mul_i32_i16, mul_i64_i32, mul_wide, normalize_q30_i64, Divisor,
+};
 use crate::scene::{Lens, Position, MAX_COORD, MAX_IMAGE_DIM};
 use crate::Error;
 
@@ -91,12 +93,14 @@ impl Camera {
         (v, sh - 30)
     }
 
-    /// Rotates a direction (a normal, Q1.14) into camera axes, keeping Q1.14.
+    /// Rotates a direction (a normal's `I2F14` bits) into camera axes, keeping Q1.14.
     #[inline]
-    pub(crate) fn rotate_q14(&self, n: [i32; 3]) -> [i32; 3] {
+    pub(crate) fn rotate_q14(&self, n: [i16; 3]) -> [i32; 3] {
         self.basis.map(|row| {
-            let dot = mul_wide(row[0], n[0]) + mul_wide(row[1], n[1]) + mul_wide(row[2], n[2]);
-            ((dot + (1 << 29)) >> 30) as i32 // |dot| <= 2^44 (1 + eps)
+            // Basis components at most 2^30: |dot| <= |row| |n| <= 2^30 sqrt(3) 2^15.
+            let dot =
+                mul_i32_i16(row[0], n[0]) + mul_i32_i16(row[1], n[1]) + mul_i32_i16(row[2], n[2]);
+            ((dot + (1 << 29)) >> 30) as i32
         })
     }
 

@@ -382,6 +382,29 @@ pub fn mul_i64_i32_narrow(a: i64, b: i32) -> i64 {
     low.wrapping_add((cross as u64) << 32) as i64
 }
 
+/// `a b` exactly for an `i32` and an `i16` factor: the plain widening product, or on ARMv6-M
+/// [`mul_i32_i16_narrow`], two 32-bit multiplies instead of [`mul_wide`]'s four. The same value
+/// on every target.
+#[inline]
+pub fn mul_i32_i16(a: i32, b: i16) -> i64 {
+    #[cfg(not(armv6m))]
+    {
+        a as i64 * b as i64
+    }
+    #[cfg(armv6m)]
+    {
+        mul_i32_i16_narrow(a, b)
+    }
+}
+
+/// [`mul_i32_i16`] from `a = ah 2^16 + al` (`ah` signed, `al` in [0, 2^16)): `ah b` is at most
+/// 2^30 in magnitude and `al b` below 2^31, so both are exact 32-bit products.
+#[inline]
+pub fn mul_i32_i16_narrow(a: i32, b: i16) -> i64 {
+    let (ah, al, b) = (a >> 16, a & 0xffff, b as i32);
+    (((ah * b) as i64) << 16) + (al * b) as i64
+}
+
 /// `a b` for `u32` factors from four 16 x 16-bit products (each exact in 32 bits).
 #[inline]
 pub fn mul_u32_wide_narrow(a: u32, b: u32) -> u64 {
@@ -753,6 +776,9 @@ mod tests {
                     "{ua} {ub}"
                 );
             }
+            for c in [0, 1, -1, 0x7fff, -0x8000, -0x7fff, 0x100] {
+                assert_eq!(mul_i32_i16_narrow(a, c), a as i64 * c as i64, "{a} {c}");
+            }
         }
         for &a in &[
             0i64,
@@ -792,6 +818,9 @@ mod tests {
                 "{a} {b}"
             );
             assert_eq!(mul_wide(a, b), a as i64 * b as i64);
+            let c = b as i16;
+            assert_eq!(mul_i32_i16_narrow(a, c), a as i64 * c as i64, "{a} {c}");
+            assert_eq!(mul_i32_i16(a, c), a as i64 * c as i64);
             let (ua, ub) = (x as u32, y as u32);
             assert_eq!(
                 mul_u32_wide_narrow(ua, ub),

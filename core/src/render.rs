@@ -420,7 +420,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 &mesh.colors()[k],
             ),
             #[cfg(feature = "phong")]
-            Shading::Phong => camera.rotate_q14(mesh.normals()[k].map(|c| c.to_bits() as i32)),
+            Shading::Phong => camera.rotate_q14(mesh.normals()[k].map(|c| c.to_bits())),
             #[cfg(not(all(feature = "gouraud", feature = "phong")))]
             _ => [0; 3],
         };
