@@ -465,15 +465,13 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         };
         let first = (band.start >> shift).min(254) as usize;
         let last = ((band.end - 1) >> shift).min(254) as usize;
-        let mut sides = [0; 256];
-        sides[..first].fill(ABOVE);
-        sides[last + 1..ROW_UNKNOWN as usize].fill(BELOW);
         // A triangle spans at most `reach` groups from its top: tops from `first - reach` to
         // `last` may reach the band, and `ROW_UNKNOWN` (a corner needs clipping) always may.
-        for side in &mut sides[first.saturating_sub(reach as usize)..=last] {
-            *side |= TOP_REACHES;
-        }
-        sides[ROW_UNKNOWN as usize] |= TOP_REACHES;
+        let lowest = first.saturating_sub(reach as usize);
+        let mut sides = [TOP_REACHES; 256];
+        sides[..lowest].fill(ABOVE);
+        sides[lowest..first].fill(ABOVE | TOP_REACHES);
+        sides[last + 1..ROW_UNKNOWN as usize].fill(BELOW);
         Some(BandWalk { rows, sides, tops })
     }
 
