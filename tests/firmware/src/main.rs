@@ -175,9 +175,10 @@ mod store {
 
 /// Rows of a band on the microbit. 7 rows (colour 3 360 bytes, depth 6 720) and 64 vertex
 /// cache slots (1 536) are what fits its 16 KiB next to the render's own stack on the course
-/// scene, 648 bytes to spare (Phong). Measured there: 7 rows take 14 % (Phong) and 18 %
-/// (Gouraud) fewer instructions than 4 (what fitted with the row bytes in RAM), 8 rows with
-/// 16 slots 2 % more than 7 with 32, and 64 slots 3 % (Phong) and 7 % (Gouraud) fewer than 32.
+/// scene, 1 220 bytes to spare (Phong). Measured there, with the cache mapped one way: 7 rows
+/// take 14 % (Phong) and 18 % (Gouraud) fewer instructions than 4 (what fitted with the row
+/// bytes in RAM), 8 rows with 16 slots 2 % more than 7 with 32, and 64 slots 3 % (Phong) and
+/// 7 % (Gouraud) fewer than 32.
 /// A scene that needs clipping takes the out-of-line clipper's 2.8 KB more, so at most 5 rows.
 const MAX_BAND: usize = 7;
 
