@@ -180,7 +180,7 @@ impl CoreScene {
     /// first uses them: band by band, each band's triangles in drawing order (vertices no
     /// triangle uses come last, in their old order). Positions, normals and colours move along;
     /// the image is unchanged. Triangles drawn one after another in a band then name nearby
-    /// indices, which is what the frame's vertex cache, direct-mapped by index, keeps.
+    /// indices, which is what the frame's vertex cache, set associative by index, keeps.
     pub fn number_vertices_by_first_use(&mut self, band_rows: usize) -> Result<(), SceneError> {
         let n = self.positions.len();
         let mut groups = vec![0u8; n];
