@@ -348,10 +348,28 @@ pub fn mul_u32_wide(a: u32, b: u32) -> u64 {
 }
 
 /// `a b` exactly for `i32` factors: one `smull` on a Cortex-M3, one `imul` on x86-64, and on
-/// ARMv6-M [`mul_i64_i32`]'s partial products (the product of two `i32` never wraps).
+/// ARMv6-M [`mul_wide_narrow`]'s four products of signed halves, which need no sign correction
+/// (where [`mul_i64_i32`]'s unsigned ones do). The same value on every target.
 #[inline]
 pub fn mul_wide(a: i32, b: i32) -> i64 {
-    mul_i64_i32(a as i64, b)
+    #[cfg(not(armv6m))]
+    {
+        a as i64 * b as i64
+    }
+    #[cfg(armv6m)]
+    {
+        mul_wide_narrow(a, b)
+    }
+}
+
+/// [`mul_wide`] from signed 16-bit halves: with `a = ah 2^16 + al` and `b = bh 2^16 + bl`
+/// (`ah`, `bh` signed, `al`, `bl` in [0, 2^16)), `ah bh` is at most 2^30 in magnitude, each of
+/// `ah bl` and `al bh` below 2^31 and `al bl` below 2^32: four exact 32-bit products.
+#[inline]
+pub fn mul_wide_narrow(a: i32, b: i32) -> i64 {
+    let (ah, al, bh, bl) = (a >> 16, a & 0xffff, b >> 16, b & 0xffff);
+    let mid = (ah * bl) as i64 + (al * bh) as i64;
+    (((ah * bh) as i64) << 32) + (mid << 16) + (al as u32 * bl as u32) as i64
 }
 
 /// `a b` modulo 2^64 for a 64-bit and a 32-bit factor: the plain wrapping product, or on ARMv6-M
@@ -776,6 +794,9 @@ mod tests {
                     "{ua} {ub}"
                 );
             }
+            for &b in &edges {
+                assert_eq!(mul_wide_narrow(a, b), a as i64 * b as i64, "{a} {b}");
+            }
             for c in [0, 1, -1, 0x7fff, -0x8000, -0x7fff, 0x100] {
                 assert_eq!(mul_i32_i16_narrow(a, c), a as i64 * c as i64, "{a} {c}");
             }
@@ -818,6 +839,7 @@ mod tests {
                 "{a} {b}"
             );
             assert_eq!(mul_wide(a, b), a as i64 * b as i64);
+            assert_eq!(mul_wide_narrow(a, b), a as i64 * b as i64, "{a} {b}");
             let c = b as i16;
             assert_eq!(mul_i32_i16_narrow(a, c), a as i64 * c as i64, "{a} {c}");
             assert_eq!(mul_i32_i16(a, c), a as i64 * c as i64);
