@@ -387,17 +387,18 @@ pub fn mul_i64_i32(a: i64, b: i32) -> i64 {
     }
 }
 
-/// [`mul_i64_i32`] from 32-bit pieces: with `a = ah 2^32 + al` and `b` sign-extended
-/// (`bh` all ones when negative), `a b = al b_lo + 2^32 (ah b_lo + al bh)` modulo 2^64, where
-/// `al bh` is `-al` or 0 in the high word.
+/// [`mul_i64_i32`] from 32-bit pieces: with `a = ah 2^32 + al` (`ah` signed, `al` unsigned),
+/// `a b = al b + 2^32 ah b` modulo 2^64, where `al b` is exact from four 16 x 16-bit products
+/// (as in [`mul_wide_narrow`]) and only the low word of `ah b` counts.
 #[inline]
 pub fn mul_i64_i32_narrow(a: i64, b: i32) -> i64 {
-    let (al, ah) = (a as u32, (a as u64 >> 32) as u32);
-    let low = mul_u32_wide_narrow(al, b as u32);
-    let cross = ah
-        .wrapping_mul(b as u32)
-        .wrapping_sub(if b < 0 { al } else { 0 });
-    low.wrapping_add((cross as u64) << 32) as i64
+    let (al, ah) = (a as u32, (a >> 32) as i32);
+    // al b exactly, from al's unsigned halves and b's signed ones: |alh bh| and |all bh| are
+    // below 2^31, alh bl and all bl below 2^32.
+    let (alh, all, bh, bl) = ((al >> 16) as i32, (al & 0xffff) as i32, b >> 16, b & 0xffff);
+    let mid = (alh as u32 * bl as u32) as i64 + (all * bh) as i64;
+    let low = (((alh * bh) as i64) << 32) + (mid << 16) + (all as u32 * bl as u32) as i64;
+    low.wrapping_add(((ah.wrapping_mul(b)) as i64) << 32)
 }
 
 /// `a b` exactly for an `i32` and an `i16` factor: the plain widening product, or on ARMv6-M
