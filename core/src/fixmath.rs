@@ -429,12 +429,13 @@ pub fn mul_i32_i16_narrow(a: i32, b: i16) -> i64 {
 pub fn mul_u32_wide_narrow(a: u32, b: u32) -> u64 {
     let (al, ah) = (a & 0xffff, a >> 16);
     let (bl, bh) = (b & 0xffff, b >> 16);
-    let (ll, hh) = (al * bl, ah * bh);
-    // The middle terms sum below 2^33: keep the carry.
-    let (mid, carry) = (al * bh).overflowing_add(ah * bl);
-    let (lo, c) = ll.overflowing_add(mid << 16);
-    let hi = hh + (mid >> 16) + ((carry as u32) << 16) + c as u32; // the product is < 2^64
-    ((hi as u64) << 32) | lo as u64
+    // Schoolbook by 16-bit digits, each partial sum below 2^32: (2^16 - 1)^2 + 2 (2^16 - 1)
+    // is 2^32 - 1, so no carry is lost and none needs a flag.
+    let ll = al * bl;
+    let t = ah * bl + (ll >> 16);
+    let u = al * bh + (t & 0xffff);
+    let hi = ah * bh + (t >> 16) + (u >> 16);
+    ((hi as u64) << 32) | ((u << 16) | (ll & 0xffff)) as u64
 }
 
 /// `n / d` for `i128`, truncating like `/` (`d` nonzero, `n` not `i128::MIN`), out of line: the
