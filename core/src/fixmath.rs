@@ -401,6 +401,36 @@ pub fn mul_i64_i32_narrow(a: i64, b: i32) -> i64 {
     low.wrapping_add(((ah.wrapping_mul(b)) as i64) << 32)
 }
 
+/// `a b` modulo 2^64 for a 64-bit and an `i16` factor: the plain wrapping product, or on
+/// ARMv6-M [`mul_i64_i16_narrow`], three 32-bit multiplies instead of [`mul_i64_i32`]'s five.
+/// The same value on every target.
+#[inline]
+pub fn mul_i64_i16(a: i64, b: i16) -> i64 {
+    #[cfg(not(armv6m))]
+    {
+        a.wrapping_mul(b as i64)
+    }
+    #[cfg(armv6m)]
+    {
+        mul_i64_i16_narrow(a, b)
+    }
+}
+
+/// [`mul_i64_i16`] from `a = ah 2^32 + alh 2^16 + all` (`ah` signed, `alh` and `all` in
+/// [0, 2^16)): `alh b` and `all b` are below 2^31 in magnitude, exact 32-bit products, and only
+/// the low word of `ah b` counts.
+#[inline]
+pub fn mul_i64_i16_narrow(a: i64, b: i16) -> i64 {
+    let (ah, alh, all, b) = (
+        (a >> 32) as i32,
+        (a >> 16) as i32 & 0xffff,
+        a as i32 & 0xffff,
+        b as i32,
+    );
+    let low = (((alh * b) as i64) << 16) + (all * b) as i64;
+    low.wrapping_add((ah.wrapping_mul(b) as i64) << 32)
+}
+
 /// `a b` exactly for an `i32` and an `i16` factor: the plain widening product, or on ARMv6-M
 /// [`mul_i32_i16_narrow`], two 32-bit multiplies instead of [`mul_wide`]'s four. The same value
 /// on every target.
@@ -820,6 +850,13 @@ mod tests {
                     "{a} {b}"
                 );
             }
+            for c in [0, 1, -1, 0x7fff, -0x8000, -0x7fff, 0x100] {
+                assert_eq!(
+                    mul_i64_i16_narrow(a, c),
+                    a.wrapping_mul(c as i64),
+                    "{a} {c}"
+                );
+            }
         }
         let mut next = xorshift(0x0123_4567_89ab_cdefu64);
         for _ in 0..1_000_000 {
@@ -833,6 +870,13 @@ mod tests {
                 "{x} {y}"
             );
             assert_eq!(mul_i64_i32(x, y), x.wrapping_mul(y as i64));
+            let z = y as i16;
+            assert_eq!(
+                mul_i64_i16_narrow(x, z),
+                x.wrapping_mul(z as i64),
+                "{x} {z}"
+            );
+            assert_eq!(mul_i64_i16(x, z), x.wrapping_mul(z as i64));
             let (x, y) = (next(), next());
             let (a, b) = ((x as i32) >> (x >> 59), (y as i32) >> (y >> 59));
             assert_eq!(

@@ -18,8 +18,8 @@
 
 use crate::camera::SUBPIXEL_BITS;
 use crate::fixmath::{
-    bit_length, ceil_div, div_u64_u32, mul_i64_i32, mul_u32_wide, mul_wide, reciprocal_word,
-    shr_i64,
+    bit_length, ceil_div, div_u64_u32, mul_i64_i16, mul_i64_i32, mul_u32_wide, mul_wide,
+    reciprocal_word, shr_i64,
 };
 
 /// Fraction bits of the plane accumulators.
@@ -177,7 +177,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3], p: &mut Planes<N>
         (x0 >> SUBPIXEL_BITS) as Pixel,
         (y0 >> SUBPIXEL_BITS) as Pixel,
     );
-    let centre = |c: i32| (c & (ONE as i32 - 1)) - HALF as i32;
+    let centre = |c: i32| ((c & (ONE as i32 - 1)) - HALF as i32) as i16; // in [-2^11, 2^11)
     let (ox, oy) = (centre(x0), centre(y0));
     p.origin = origin;
     for k in 0..N {
@@ -201,7 +201,7 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3], p: &mut Planes<N>
             let sx = scale(mul_i64_i32(dv1, w[0]) + mul_i64_i32(dv2, w[1]), t);
             let sy = scale(mul_i64_i32(dv1, w[2]) + mul_i64_i32(dv2, w[3]), t);
             let offset =
-                mul_i64_i32(sx >> SUBPIXEL_BITS, ox) + mul_i64_i32(sy >> SUBPIXEL_BITS, oy);
+                mul_i64_i16(sx >> SUBPIXEL_BITS, ox) + mul_i64_i16(sy >> SUBPIXEL_BITS, oy);
             (sx, sy, offset)
         };
         p.step_x[k] = sx;
