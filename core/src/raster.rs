@@ -66,13 +66,15 @@ impl<const N: usize> Planes<N> {
     /// The accumulators at the centre of pixel `(i, j)`.
     #[inline]
     pub fn at(&self, i: Pixel, j: Pixel) -> [i64; N] {
-        // Pixel indices below 2^16 in magnitude (the guard band): the differences fit i32.
-        let (di, dj) = ((i - self.origin.0) as i32, (j - self.origin.1) as i32);
+        // `(i, j)` is a pixel of the image (at most 8192 a side) and the origin a vertex's pixel,
+        // within the guard band's 2^14 pixels of the image's centre: each difference is at most
+        // 4096 + 2^14 + 1 in magnitude, so it fits i16.
+        let (di, dj) = ((i - self.origin.0) as i16, (j - self.origin.1) as i16);
         // Built in place (zeroing the array first is a library call per span on ARMv6-M).
         core::array::from_fn(|k| {
             self.base[k]
-                .wrapping_add(mul_i64_i32(self.step_x[k], di))
-                .wrapping_add(mul_i64_i32(self.step_y[k], dj))
+                .wrapping_add(mul_i64_i16(self.step_x[k], di))
+                .wrapping_add(mul_i64_i16(self.step_y[k], dj))
         })
     }
 }

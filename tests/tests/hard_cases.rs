@@ -155,6 +155,25 @@ fn triangle_far_larger_than_the_screen() {
     both_within("1e6 triangle", &s);
 }
 
+/// The widest image with a triangle clipped at the guard band on both sides (the image is 80
+/// units wide at the triangle, the guard band 320, the triangle 800), coloured from corner to
+/// corner: its fan's corners lie 2^14 pixels from the image's centre, so its spans start up
+/// to 12 288 columns from their fan triangle's origin (`Planes::at` takes the difference as
+/// `i16`, which holds the 20 480 that any image and guard band allow).
+#[test]
+fn widest_image_with_a_triangle_across_the_guard_band() {
+    let mut s = empty_scene([8192, 4]);
+    s.sensor = [8.0, 4.0 / 1024.0];
+    add_triangle(
+        &mut s,
+        [[-400.0, -1.0, 0.0], [400.0, -1.0, 0.0], [0.0, 1.0, 0.0]],
+        [0.5; 3],
+    );
+    s.colors = vec![[0.9, 0.1, 0.1], [0.1, 0.1, 0.9], [0.1, 0.9, 0.1]];
+    assert_eq!(covered(&s), 8192 * 4);
+    both_within("8192x4 guard band", &s);
+}
+
 #[test]
 fn parallel_surfaces_close_together_far_from_the_camera() {
     // Two squares 1e-3 apart at a distance of 1000 (relative separation 1e-6): the nearer one
