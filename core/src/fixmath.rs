@@ -303,6 +303,33 @@ pub fn shr_i64_narrow(a: i64, s: u32) -> i64 {
     }
 }
 
+/// For `x > 0`, the top 32 bits of `x` shifted left to its leading one, and the shift: the plain
+/// 64-bit count and shift on 64-bit targets, [`leading_word_narrow`] on 32-bit ones. The same
+/// value on every target.
+#[inline]
+pub fn leading_word(x: u64) -> (u32, u32) {
+    if cfg!(target_pointer_width = "64") {
+        let lz = x.leading_zeros() & 63;
+        (((x << lz) >> 32) as u32, lz)
+    } else {
+        leading_word_narrow(x)
+    }
+}
+
+/// [`leading_word`] from 32-bit words: the high word's count and two word shifts where it is
+/// nonzero (`lo >> 1 >> (31 - lz)` is `lo >> (32 - lz)`, 0 for `lz = 0`), else the low word's.
+#[inline]
+pub fn leading_word_narrow(x: u64) -> (u32, u32) {
+    let (hi, lo) = ((x >> 32) as u32, x as u32);
+    if hi != 0 {
+        let lz = leading_zeros_u32(hi);
+        ((hi << lz) | ((lo >> 1) >> (31 - lz)), lz)
+    } else {
+        let lz = leading_zeros_u32(lo) & 31;
+        (lo << lz, lz + 32)
+    }
+}
+
 /// `a << s` for `s < 64` (modulo 2^64): the plain shift, or on ARMv6-M from 32-bit shifts of
 /// the two halves. The same value on every target.
 #[inline]
@@ -792,7 +819,21 @@ mod tests {
             assert_eq!(leading_zeros_u32_narrow(x), x.leading_zeros(), "{x:#x}");
             for y in [x as u64, (x as u64) << 32, ((x as u64) << 32) | 1] {
                 assert_eq!(leading_zeros_u64_narrow(y), y.leading_zeros(), "{y:#x}");
+                if y != 0 {
+                    let lz = y.leading_zeros();
+                    let want = (((y << lz) >> 32) as u32, lz);
+                    assert_eq!(leading_word_narrow(y), want, "{y:#x}");
+                    assert_eq!(leading_word(y), want, "{y:#x}");
+                }
             }
+        }
+        // Any bit length.
+        let mut next = xorshift(0x1319_8a2e_0370_7344);
+        for _ in 0..100_000 {
+            let y = next() >> (next() % 64) | 1;
+            let lz = y.leading_zeros();
+            let want = (((y << lz) >> 32) as u32, lz);
+            assert_eq!(leading_word_narrow(y), want, "{y:#x}");
         }
     }
 

@@ -3,7 +3,7 @@
 
 use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
-use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide, shl_u64};
+use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{
@@ -1210,8 +1210,8 @@ impl Fragment<7> for Phong<'_> {
 pub(crate) fn depth_key(acc: i64, p: u32) -> u32 {
     // Positive at a drawn pixel; `| 1` keeps it nonzero for the bit count whatever the rounding.
     let x = acc as u64 | 1;
-    let lz = crate::fixmath::leading_zeros_u64(x); // >= 9
-    let mantissa = (shl_u64(x, lz) >> 38) as u32 & ((1 << 25) - 1);
+    let (top, lz) = crate::fixmath::leading_word(x); // lz >= 9 at a drawn pixel
+    let mantissa = (top >> 6) & ((1 << 25) - 1); // bits 38..63 of x shifted
     let exponent = (63 - lz) + 31 - p; // (0..=54) + 31 - (0..=30): 1..=85
     (exponent << 25) | mantissa
 }
