@@ -375,8 +375,8 @@ pub fn mul_u32_wide(a: u32, b: u32) -> u64 {
 }
 
 /// `a b` exactly for `i32` factors: one `smull` on a Cortex-M3, one `imul` on x86-64, and on
-/// ARMv6-M [`mul_wide_narrow`]'s four products of signed halves, which need no sign correction
-/// (where [`mul_i64_i32`]'s unsigned ones do). The same value on every target.
+/// ARMv6-M [`mul_wide_narrow`]'s four products of signed halves, which need no sign
+/// correction. The same value on every target.
 #[inline]
 pub fn mul_wide(a: i32, b: i32) -> i64 {
     #[cfg(not(armv6m))]
