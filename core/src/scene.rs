@@ -204,7 +204,7 @@ pub enum Shading {
 impl Shading {
     /// Whether this shading's code is built into the core: its cargo feature (`gouraud` or
     /// `phong`, both on by default) is enabled. A frame is refused a shading left out
-    /// ([`Error::ShadingLeftOut`](crate::Error::ShadingLeftOut)).
+    /// ([`Error::ShadingLeftOut`]).
     ///
     /// ```
     /// use fixshade_core::Shading;
