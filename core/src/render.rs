@@ -520,9 +520,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
 
     /// [`Frame::render_band`] for a streaming frame ([`Frame::new_streaming`]) with a cache of
     /// transformed vertices: `cache.len()` slots, rounded down to a power of two, two-way set
-    /// associative by vertex index. A vertex shared by neighbouring triangles of the band is then mostly
-    /// transformed once in the band instead of once per triangle. The cache holds nothing
-    /// between calls (it is emptied first), and the pixels are those of `render_band`.
+    /// associative by vertex index. A vertex shared by neighbouring triangles of the band is
+    /// then mostly transformed once in the band instead of once per triangle. The cache holds
+    /// nothing between calls (it is emptied first), and the pixels are those of `render_band`.
     /// A frame with a vertex buffer ignores it.
     pub fn render_band_with_cache<C: PixelColor + From<Rgb888>>(
         &self,
