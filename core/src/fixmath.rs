@@ -105,106 +105,93 @@ pub const fn leading_zeros_u32_narrow(x: u32) -> u32 {
     n + 8 - BYTE_BITS[(x >> 24) as usize] as u32
 }
 
-/// Seeds for [`rsqrt`]: entry `k` is `2^30 / sqrt((64 + k + 0.5) / 256)` rounded, for the 192
-/// buckets of a mantissa in [1/4, 1). Each seed is within 2^-8 (relative) of the true value in
-/// its bucket (measured 3.8e-3 at the worst bucket edge).
-const RSQRT_SEED: [u32; 192] = {
-    let mut table = [0u32; 192];
-    let mut k = 0;
-    while k < 192 {
-        // x = (128 + 2k + 1) / 512; 1/sqrt(x) * 2^30 = 2^30 * sqrt(512 / (129 + 2k)).
-        // Computed as sqrt(2^60 * 512 / (129 + 2k)), exact integer square root.
-        let n = (1u128 << 69) / (129 + 2 * k as u128);
-        table[k] = (n as u64).isqrt() as u32;
-        k += 1;
+/// Reciprocal square roots for [`normalize_q15`]: entry `j` is `2^15 / sqrt(x) - 2^15` rounded at
+/// `x = (128 + j) / 512`, the 385 knots that cut a mantissa's range [1/4, 1] into 384 equal
+/// pieces (so each entry is in [0, 2^15] and fits 16 bits). Between knots the root is within
+/// 1.2e-5 of the chord (`h^2 / 8 max |f''|` with `h = 1/512` and `f'' = 3/4 x^(-5/2) <= 24`).
+const RSQRT_KNOTS: [u16; 385] = {
+    let mut table = [0u16; 385];
+    let mut j = 0;
+    while j < 385 {
+        // 2^15 sqrt(512 / k) = sqrt(2^39 / k), rounded: (floor(sqrt(4 a)) + 1) / 2 with a = 2^39 / k.
+        let root = (((1u64 << 41) / (128 + j as u64)).isqrt() + 1) >> 1;
+        table[j] = (root - (1 << 15)) as u16;
+        j += 1;
     }
     table
 };
-
-/// Reciprocal square root: for `s > 0` returns `(y, e)` with `1/sqrt(s) ~= y * 2^-e`, where `y`
-/// is in [2^30, 2^31] (format Q1.30) and `e` in 31..=62.
-///
-/// Method: shift `s` left by an even count so that its top bits hold a mantissa `x` in [1/4, 1),
-/// seed `1/sqrt(x)` from a 192-entry table (error below 2^-8) and take two Newton steps
-/// `y' = y (3 - x y^2) / 2`.
-///
-/// Worst relative error over the sweep in the tests: below 2^-28 (about 4e-9), for every `s` in
-/// 1..=u64::MAX. Returns `None` for `s == 0`.
-#[inline]
-pub fn rsqrt(s: u64) -> Option<(u32, u32)> {
-    rsqrt_steps(s, 2)
-}
-
-/// [`rsqrt`] with one Newton step: relative error below 2^-15 (measured 2.3e-5), enough
-/// for unit vectors in Q1.15, at about two thirds of the cost.
-#[inline]
-pub fn rsqrt_fast(s: u64) -> Option<(u32, u32)> {
-    rsqrt_steps(s, 1)
-}
-
-/// [`rsqrt`] with `steps` Newton steps (0 to 2) from the table's seed.
-#[inline]
-fn rsqrt_steps(s: u64, steps: u32) -> Option<(u32, u32)> {
-    if s == 0 {
-        return None;
-    }
-    let sh = leading_zeros_u64(s) & !1; // even, 0..=62
-    let m = shl_u64(s, sh); // m in [2^62, 2^64)
-    let x = m >> 34; // Q0.30, in [2^28, 2^30)
-    let k = ((m >> 56) - 64) as usize; // top 8 bits in [64, 256)
-    let mut y = RSQRT_SEED[k] as u64; // Q1.30, in (2^30, 2^31)
-    let mut step = 0;
-    // Every factor below is below 2^32 (y stays within a few units of the true value, at most
-    // 2^31), so each product is one 32 x 32-bit multiply on a Cortex-M3.
-    let mul = |a: u64, b: u64| mul_u32_wide(a as u32, b as u32);
-    while step < steps {
-        // y2 = y^2 in Q2.30 (below 2^32 + small).
-        let y2 = mul(y, y) >> 30;
-        // t = x y^2 in Q.30, about 2^30 (x < 2^30).
-        let t = mul(x, y2) >> 30;
-        // y' = y (3 - t) / 2; 3 - t is about 2^31 (t >= 0 and < 3*2^30 since y is a close seed).
-        y = mul(y, (3u64 << 30) - t) >> 31;
-        step += 1;
-    }
-    // 1/sqrt(s) = 2^(sh/2) / sqrt(m) and m = x * 2^34, so 1/sqrt(s) = (y/2^30) * 2^(sh/2) / 2^32
-    // with y/2^30 = 1/sqrt(x / 2^30).
-    Some((y as u32, 62 - sh / 2))
-}
 
 /// A unit vector in Q1.15 (`UNIT15 = 1.0`).
 pub const UNIT15: i32 = 1 << 15;
 
 /// Normalizes `v` to a unit vector in Q1.15 (components in [-2^15, 2^15]). Any `i32` components
-/// are accepted (their squares sum below 2^64). Returns `None` for the zero vector.
+/// are accepted. Returns `None` for the zero vector.
 ///
-/// Worst error over the tests' sweep: 1.22 units of 2^-15 per component (the rounding of the
-/// last step plus [`rsqrt_fast`]'s 2^-15.4; bound checked: 1.5).
+/// Worst error over the tests' sweep: 1.66 units of 2^-15 per component (bound checked: 3), and
+/// the result's length within 2^-14 of 1 (measured 4.8e-5). See [`normalize_q15_steps`] for the method.
 #[inline]
 pub fn normalize_q15(v: [i32; 3]) -> Option<[i32; 3]> {
-    normalize_q15_steps(v, 1)
+    normalize_q15_steps(v, true)
 }
 
-/// [`normalize_q15`] from the table seed alone (error up to 2^-8 per component, measured
-/// 3.8e-3; used by `Precision::Fast`).
+/// [`normalize_q15`] with the reciprocal root of the nearest table piece's middle, not
+/// interpolated (error below 2^-9 per component, measured 1.9e-3; used by `Precision::Fast`).
 #[inline]
 pub fn normalize_q15_coarse(v: [i32; 3]) -> Option<[i32; 3]> {
-    normalize_q15_steps(v, 0)
+    normalize_q15_steps(v, false)
 }
 
-/// [`normalize_q15`] with `steps` Newton steps (1), or none ([`normalize_q15_coarse`], 0). A
-/// count chosen at run time (the frame's precision) keeps one copy of the code.
+/// [`normalize_q15`] with the reciprocal root interpolated between the table's knots
+/// (`interpolated`), or taken at the middle of its piece ([`normalize_q15_coarse`]). A choice
+/// made at run time (the frame's precision) keeps one copy of the code.
+///
+/// Everything is 32-bit, one multiply a product on every target (a Cortex-M0 included):
+/// - `v` is rounded to `w = v 2^(15 - b)`, where `b` is the bit length of its largest
+///   magnitude, so the largest `|w_i|` is in [2^14, 2^15] and no `|w_i|` exceeds 2^15. This
+///   rounding (at most 1/2 a component, against a length of at least 2^14) is the method's
+///   main error: at most `sqrt(3) / 2^15` in direction, 1.73 units of 2^-15;
+/// - `s = |w|^2` is in [2^28, 3 2^30], an exact `u32`; `x = s 4^f` (`f = 1` where `s < 2^30`)
+///   is in [2^30, 2^32), a mantissa `x / 2^32` in [1/4, 1);
+/// - `y ~= 2^15 / sqrt(x / 2^32)` (Q1.15, in [2^15, 2^16]) from [`RSQRT_KNOTS`];
+/// - the unit component is `w_i / sqrt(s) = w_i y 2^(f - 16)`, rounded half up.
 #[inline]
-pub(crate) fn normalize_q15_steps(v: [i32; 3], steps: u32) -> Option<[i32; 3]> {
-    let s = mul_wide(v[0], v[0]) as u64 + mul_wide(v[1], v[1]) as u64 + mul_wide(v[2], v[2]) as u64;
-    let (y, e) = rsqrt_steps(s, steps)?;
-    // v_i * y * 2^-e is the unit component; in Q1.15 that is (v_i * y) >> (e - 15).
-    // |v_i| <= 2^31 and y <= 2^31 + small, so the product is below 2^63. e - 15 is in 16..=47.
-    let sh = e - 15;
-    // Rounded half up: floor((p + 2^(sh-1)) / 2^sh) = (floor(p / 2^(sh-1)) + 1) >> 1, so one
-    // 64-bit shift a component, whose result (a unit component's double, at most 2^16 and a
-    // little) already fits i32.
-    let c = |a: i32| (shr_i64(mul_i64_i32(y as i64, a), sh - 1) as i32 + 1) >> 1;
-    Some([c(v[0]), c(v[1]), c(v[2])])
+pub(crate) fn normalize_q15_steps(v: [i32; 3], interpolated: bool) -> Option<[i32; 3]> {
+    // The bit length of the largest magnitude is that of their OR.
+    let m = v[0].unsigned_abs() | v[1].unsigned_abs() | v[2].unsigned_abs();
+    if m == 0 {
+        return None;
+    }
+    let b = 32 - leading_zeros_u32(m); // 1..=32
+    let w = if b > 15 {
+        // Rounded half up: |v_i| < 2^b, so v_i >> (b - 16) is in [-2^16, 2^16) and w_i in
+        // [-2^15, 2^15]; the largest magnitude, at least 2^(b-1), gives |w_i| >= 2^14.
+        let sh = b - 16; // 0..=16
+        v.map(|c| ((c >> sh) + 1) >> 1)
+    } else {
+        v.map(|c| c << (15 - b)) // exact: |w_i| < 2^15, the largest at least 2^14
+    };
+    // Each square at most 2^30, the sum at most 3 2^30 < 2^32 and at least 2^28.
+    let s = (w[0] * w[0]) as u32 + (w[1] * w[1]) as u32 + (w[2] * w[2]) as u32;
+    let f = (s < 1 << 30) as u32;
+    let x = s << (2 * f); // [2^30, 2^32)
+                          // Knot j = x / 2^23 - 128 (0..384) and the position past it, 16 bits (the middle when not
+                          // interpolating).
+    let j = (x >> 23) as usize - 128;
+    let frac = if interpolated {
+        (x >> 7) & 0xffff
+    } else {
+        1 << 15
+    };
+    let (lo, hi) = (RSQRT_KNOTS[j] as u32, RSQRT_KNOTS[j + 1] as u32);
+    // The knots decrease by at most 254 a piece, so the product is below 2^24.
+    let y = (1 << 15) + lo - (((lo - hi) * frac + (1 << 15)) >> 16); // [2^15, 2^16]
+                                                                     // |w_i| y + 2^(15 - f) must stay below 2^31. Where f = 0, |w_i| <= 2^15 needs y <= 2^16 - 2
+                                                                     // (y above that only where x is within 5e-5 of 2^30, a vector along an axis: one unit of
+                                                                     // 2^-15 lost there); where f = 1, |w_i| < 2^15 and any y <= 2^16 fits.
+    let y = y.min((1 << 16) - 2) as i32;
+    let sh = 16 - f;
+    let half = 1 << (sh - 1);
+    Some(w.map(|c| (c * y + half) >> sh))
 }
 
 /// Normalizes a 64-bit vector (any components) to a unit vector in Q1.30, exactly rounded up to
@@ -939,10 +926,6 @@ mod tests {
         }
     }
 
-    fn rel(a: f64, b: f64) -> f64 {
-        ((a - b) / b).abs()
-    }
-
     #[test]
     fn isqrt_exact_on_edges() {
         for x in [
@@ -981,38 +964,6 @@ mod tests {
     }
 
     #[test]
-    fn rsqrt_sweep_worst_error() {
-        let mut worst = 0.0f64;
-        // Every bucket and every exponent: mantissas stepped finely, all 32 even shifts.
-        let mut s: u64 = 1;
-        let mut n = 0u64;
-        while n < 400_000 {
-            let (y, e) = rsqrt(s).unwrap();
-            assert!(
-                (1u32 << 30..=(1u32 << 31) + 4).contains(&y),
-                "y {y} for {s}"
-            );
-            let got = y as f64 * 2f64.powi(-(e as i32));
-            let want = 1.0 / (s as f64).sqrt();
-            worst = worst.max(rel(got, want));
-            // Geometric stepping through the whole u64 range.
-            s = s.saturating_add(s / 9973 + 1);
-            if s == u64::MAX {
-                break;
-            }
-            n += 1;
-        }
-        let (y, e) = rsqrt(u64::MAX).unwrap();
-        worst = worst.max(rel(
-            y as f64 * 2f64.powi(-(e as i32)),
-            1.0 / (u64::MAX as f64).sqrt(),
-        ));
-        std::println!("rsqrt worst relative error {worst:e}");
-        assert!(worst < 2f64.powi(-28), "worst {worst:e}");
-        assert!(rsqrt(0).is_none());
-    }
-
-    #[test]
     fn normalize_coarse_worst_error() {
         let mut worst = 0.0f64;
         for i in 1..20000i32 {
@@ -1024,52 +975,73 @@ mod tests {
             }
         }
         std::println!("normalize_q15_coarse worst error {worst:e}");
-        assert!(worst < 2f64.powi(-8), "worst {worst:e}");
+        assert!(worst < 2f64.powi(-9), "worst {worst:e}");
     }
 
-    #[test]
-    fn rsqrt_fast_sweep_worst_error() {
-        let mut worst = 0.0f64;
-        let mut s: u64 = 1;
-        while s < u64::MAX / 2 {
-            let (y, e) = rsqrt_fast(s).unwrap();
-            let got = y as f64 * 2f64.powi(-(e as i32));
-            worst = worst.max(rel(got, 1.0 / (s as f64).sqrt()));
-            s = s.saturating_add(s / 7919 + 1);
-        }
-        std::println!("rsqrt_fast worst relative error {worst:e}");
-        assert!(worst < 2f64.powi(-15), "worst {worst:e}");
-    }
-
+    /// `normalize_q15` against f64: random vectors of every magnitude, and the edges of its
+    /// ranges (every bit length along each axis and on the diagonals, magnitudes that round up
+    /// to 2^15, sums of squares on either side of 2^30), with overflow checks on.
     #[test]
     fn normalize_q15_sweep() {
-        let mut worst = 0.0f64;
-        let mut next = xorshift(0x1234_5678_9abc_def0u64);
-        for i in 0..200_000 {
-            let mag = (i % 31) as u32 + 1; // magnitudes 2^1..2^31
-            let mut c = || (next() as i64 >> (64 - mag)) as i32;
-            let v = [c(), c(), c()];
+        let (mut worst, mut worst_len) = (0.0f64, 0.0f64);
+        let mut check = |v: [i32; 3]| {
             let Some(u) = normalize_q15(v) else {
                 assert_eq!(v, [0, 0, 0]);
-                continue;
+                return;
             };
-            let l = ((v[0] as f64).powi(2) + (v[1] as f64).powi(2) + (v[2] as f64).powi(2)).sqrt();
+            assert!(u.iter().all(|c| c.abs() <= UNIT15), "{v:?} -> {u:?}");
+            let f = v.map(|c| c as f64);
+            let l = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
             for k in 0..3 {
-                let want = v[k] as f64 / l * 32768.0;
-                worst = worst.max((u[k] as f64 - want).abs());
+                worst = worst.max((u[k] as f64 - f[k] / l * 32768.0).abs());
+            }
+            let g = u.map(|c| c as f64 / 32768.0);
+            worst_len =
+                worst_len.max(((g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt() - 1.0).abs());
+        };
+        let mut next = xorshift(0x1234_5678_9abc_def0u64);
+        for i in 0..400_000 {
+            let mag = (i % 32) as u32 + 1; // magnitudes 2^1..2^32
+            let mut c = || (next() as i64 >> (64 - mag)) as i32;
+            check([c(), c(), c()]);
+        }
+        for b in 0..32 {
+            let top = 1i64 << b;
+            for m in [top, top + 1, 2 * top - 1, 2 * top - 2, (3 * top) / 2] {
+                let m = m.min(i32::MAX as i64) as i32;
+                for sign in [1, -1] {
+                    let c = m * sign;
+                    for v in [
+                        [c, 0, 0],
+                        [0, c, 0],
+                        [0, 0, c],
+                        [c, c, c],
+                        [c, -c, 1],
+                        [c, 1, 1],
+                    ] {
+                        check(v);
+                    }
+                }
             }
         }
         for v in [
             [i32::MIN, i32::MIN, i32::MIN],
+            [i32::MIN, 0, 0],
             [i32::MAX, 0, 0],
+            [i32::MAX, i32::MIN, i32::MAX],
             [1, 0, 0],
             [0, 0, -1],
+            [32767, 181, 0], // s just above 2^30 with the largest at 2^15 - 1
+            [32768, 181, 0], // and at 2^15 (y at its bound)
+            [-32768, 0, 1],
+            [23170, 23170, 0], // s just below 2^30
+            [23171, 23171, 0],
         ] {
-            let u = normalize_q15(v).unwrap();
-            assert!(u.iter().all(|c| c.abs() <= UNIT15));
+            check(v);
         }
-        std::println!("normalize_q15 worst error {worst} units of 2^-15");
-        assert!(worst <= 1.5, "worst {worst}");
+        std::println!("normalize_q15 worst error {worst} units of 2^-15, length {worst_len:e}");
+        assert!(worst <= 3.0, "worst {worst}");
+        assert!(worst_len <= 2f64.powi(-14), "length {worst_len:e}");
         assert!(normalize_q15([0, 0, 0]).is_none());
     }
 
@@ -1171,30 +1143,6 @@ mod tests {
             let q = a.div_euclid(b as i64);
             let ceil = if q * b as i64 == a { q } else { q + 1 };
             assert_eq!(ceil_div_narrow(a, b), ceil, "{a} {b}");
-        }
-    }
-
-    /// rsqrt's Newton factors fit 32 bits (its products are 32 x 32-bit): checked in 64-bit
-    /// arithmetic at both edges of every seed bucket and across them, two steps.
-    #[test]
-    fn rsqrt_factors_fit_32_bits() {
-        let mut next = xorshift(0x0000_ddb1_a5e5);
-        for k in 0..192u64 {
-            let (lo, hi) = ((64 + k) << 22, ((65 + k) << 22) - 1);
-            let mut xs = std::vec![lo, hi];
-            xs.extend((0..500).map(|_| lo + next() % (hi - lo + 1)));
-            for x in xs {
-                let mut y = RSQRT_SEED[k as usize] as u64;
-                for _ in 0..2 {
-                    let y2 = (y * y) >> 30;
-                    let f = (3u64 << 30) - ((x * y2) >> 30);
-                    assert!(
-                        y < 1 << 32 && y2 < 1 << 32 && f < 1 << 32,
-                        "bucket {k} x {x}"
-                    );
-                    y = (y * f) >> 31;
-                }
-            }
         }
     }
 

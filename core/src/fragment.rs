@@ -77,9 +77,9 @@ pub(crate) fn phong(
     model: &LightModel,
     precision: Precision,
 ) -> [u8; 3] {
-    // One Newton step at the default precision, the table's seed alone otherwise.
-    let steps = (precision == Precision::Default) as u32;
-    let unit = |v: [i32; 3]| normalize_q15_steps(v, steps).unwrap_or([0; 3]);
+    // The reciprocal root interpolated at the default precision, the nearest piece's otherwise.
+    let interpolated = precision == Precision::Default;
+    let unit = |v: [i32; 3]| normalize_q15_steps(v, interpolated).unwrap_or([0; 3]);
     let n = unit([value(acc, 1), value(acc, 2), value(acc, 3)]);
     let color = attributes(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
     let exp = scale.depth_exp;
