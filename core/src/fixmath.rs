@@ -526,6 +526,68 @@ fn div_u128(mut n: u128, d: u128) -> u128 {
     n
 }
 
+/// `floor((2^32 - 1) / q)` for `q` in [2^15, 2^16), a result in (2^16, 2^17]: the perspective
+/// division's reciprocal, once a pixel. The native division where there is a divide
+/// instruction; on ARMv6-M (no divide instruction) [`reciprocal_half_word_narrow`], the same
+/// quotient.
+#[inline]
+pub fn reciprocal_half_word(q: u32) -> u32 {
+    #[cfg(not(armv6m))]
+    {
+        u32::MAX / q
+    }
+    #[cfg(armv6m)]
+    {
+        reciprocal_half_word_narrow(q)
+    }
+}
+
+/// Reciprocals for [`reciprocal_half_word_narrow`]: entry `j` is `2^32 / q - 2^16` rounded at
+/// `q = 2^15 + 128 j`, the 257 knots that cut [2^15, 2^16] into 256 equal pieces. Entry 0,
+/// 2^16, is stored as 2^16 - 1 to fit 16 bits (the corrections take up the unit).
+const RECIPROCAL_KNOTS: [u16; 257] = {
+    let mut table = [0u16; 257];
+    let mut j = 0;
+    while j < 257 {
+        // 2^32 / (2^15 + 128 j) = 2^25 / (256 + j), rounded: (2^26 / (256 + j) + 1) / 2.
+        let r = ((1u32 << 26) / (256 + j as u32) + 1) >> 1;
+        let r = r - (1 << 16);
+        table[j] = if r > u16::MAX as u32 {
+            u16::MAX
+        } else {
+            r as u16
+        };
+        j += 1;
+    }
+    table
+};
+
+/// [`reciprocal_half_word`] with no division: the chord between the two knots of
+/// [`RECIPROCAL_KNOTS`] around `q` (`2^32 / q` is convex, so the chord is above it by at most
+/// `h^2 / 8 max f'' = 128^2 / 8 * 2^33 / 2^45`, half a unit), then exact corrections by the
+/// remainder `2^32 - 1 - r q`, which must lie in `[0, q)`. The estimate is within three units,
+/// so the remainder (below 2^18 in magnitude) is exact in wrapping 32-bit arithmetic. Tested
+/// against the division for every `q`.
+#[inline]
+pub fn reciprocal_half_word_narrow(q: u32) -> u32 {
+    let q = q.clamp(1 << 15, (1 << 16) - 1); // in range by contract
+    let j = (q >> 7) as usize - 256; // 0..256
+    let frac = q & 127;
+    let (lo, hi) = (RECIPROCAL_KNOTS[j] as u32, RECIPROCAL_KNOTS[j + 1] as u32);
+    // The knots fall by at most 512 a piece: the product is below 2^16.
+    let mut r = (1 << 16) + lo - (((lo - hi) * frac + 64) >> 7);
+    let mut rem = u32::MAX.wrapping_sub(r.wrapping_mul(q)) as i32;
+    while rem < 0 {
+        r -= 1;
+        rem += q as i32;
+    }
+    while rem >= q as i32 {
+        r += 1;
+        rem -= q as i32;
+    }
+    r
+}
+
 /// `floor(n / d)` for `d > 0`, exact. Every division of the render path is a 64-bit dividend
 /// over a divisor below 2^32, so this one helper serves them all: on 64-bit targets it is the
 /// native division; on 32-bit ones (Cortex-M) it is [`div_u64_u32_narrow`], two or three 32-bit
@@ -1043,6 +1105,21 @@ mod tests {
         assert!(worst <= 3.0, "worst {worst}");
         assert!(worst_len <= 2f64.powi(-14), "length {worst_len:e}");
         assert!(normalize_q15([0, 0, 0]).is_none());
+    }
+
+    /// The division-free reciprocal is the division's quotient for every divisor it takes, with
+    /// at most three corrections.
+    #[test]
+    fn reciprocal_half_word_every_divisor() {
+        for q in 1u32 << 15..1 << 16 {
+            assert_eq!(reciprocal_half_word_narrow(q), u32::MAX / q, "{q}");
+            assert_eq!(reciprocal_half_word(q), u32::MAX / q, "{q}");
+            // The estimate before the corrections.
+            let j = (q >> 7) as usize - 256;
+            let (lo, hi) = (RECIPROCAL_KNOTS[j] as i64, RECIPROCAL_KNOTS[j + 1] as i64);
+            let r = (1 << 16) + lo - (((lo - hi) * (q & 127) as i64 + 64) >> 7);
+            assert!((r - (u32::MAX / q) as i64).abs() <= 3, "{q}: estimate {r}");
+        }
     }
 
     /// The 32-bit targets' 128-bit division gives `/`'s quotient: at the ends of the range, for

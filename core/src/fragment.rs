@@ -35,7 +35,7 @@ fn divide<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M]
     let x = d >> e; // [2^29, 2^30) unless d < 2^29
     let r = if x >= 1 << 29 {
         // floor((2^32 - 1) / floor(x / 2^14)) in (2^16, 2^17]: 2^46 / x within 2^-15 + 2^-16.
-        (u32::MAX / (x >> 14) as u32) as u64
+        crate::fixmath::reciprocal_half_word((x >> 14) as u32) as u64
     } else {
         crate::fixmath::div_u64_u32(1 << 46, x as u32) // x in [1, 2^29)
     };
