@@ -403,19 +403,29 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     }
 
     /// The vertex stage for vertex `k`: transform, project, and its shading attribute.
+    #[inline(never)]
     fn vertex_stage(&self, k: usize) -> ProjectedVertex {
+        ProjectedVertex {
+            shade: self.vertex_shade(k),
+            ..self.vertex_geometry(k)
+        }
+    }
+
+    /// Vertex `k`'s shading attribute (the part of the vertex stage that only filled triangles
+    /// read): its lit colour for Gouraud, its normal in camera axes for Phong. Out of line: one
+    /// copy serves the vertex stage and each of a filled triangle's streamed corners.
+    #[inline(never)]
+    fn vertex_shade(&self, k: usize) -> [i32; 3] {
         let mesh = &self.scene.mesh;
         let camera = &self.scene.camera;
-        let p = mesh.positions()[k];
-        let mut out = project_vertex(camera, &self.projection, p);
         // A frame holds only shadings built in (`check`): a left-out one's arm is cut, so its
         // code is not linked, and the catch-all that stands for it is never taken.
-        out.shade = match self.options.shading {
+        match self.options.shading {
             #[cfg(feature = "gouraud")]
             Shading::Gouraud => light_vertex(
                 &self.model,
                 camera.eye(),
-                p,
+                mesh.positions()[k],
                 &mesh.normals()[k],
                 &mesh.colors()[k],
             ),
@@ -423,8 +433,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             Shading::Phong => camera.rotate_q14(mesh.normals()[k].map(|c| c.to_bits())),
             #[cfg(not(all(feature = "gouraud", feature = "phong")))]
             _ => [0; 3],
-        };
-        out
+        }
     }
 
     /// Vertex `k` after the vertex stage, from the cache or computed now.
@@ -440,15 +449,14 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     /// transformed now and kept there. The cache is two-way set associative: vertex `k` may be
     /// in either slot of set `k mod (len / 2)`, the one used last first (with one slot, that
     /// slot). On the course scene (64 slots, 7-row bands) that takes 18 % fewer transforms
-    /// than mapping each vertex to one slot.
+    /// than mapping each vertex to one slot. Its shading attribute is left out
+    /// ([`ProjectedVertex::NO_SHADE`]) unless the cache holds it: most corners a band walks
+    /// belong only to triangles that draw nothing there (hidden, or covering no pixel centre),
+    /// so [`Frame::streamed_shade`] finds it only for triangles that are filled.
     #[inline]
     fn streamed_vertex(&self, k: usize, cache: &mut [VertexSlot]) -> ProjectedVertex {
-        let ways = cache.len().min(2);
-        let sets = cache.len() / ways.max(1); // a power of two, or 0 for no cache
-        let first = (k & sets.wrapping_sub(1)) * ways;
-        let set = match cache.get_mut(first..first + ways) {
-            Some(set) if !set.is_empty() => set,
-            _ => return self.vertex_stage(k), // no cache
+        let Some(set) = cache_set(k, cache) else {
+            return self.vertex_geometry(k); // no cache
         };
         if let Some(v) = set[0].get(k) {
             return v;
@@ -457,10 +465,39 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             set.swap(0, 1);
             return v;
         }
-        let v = self.vertex_stage(k);
+        let v = self.vertex_geometry(k);
         set.rotate_right(1); // the slot used less lately goes
         set[0] = VertexSlot::new(k, &v);
         v
+    }
+
+    /// Vertex `k` transformed and projected, without its shading attribute. Out of line: one
+    /// copy serves the vertex stage and the streamed corners.
+    #[inline(never)]
+    fn vertex_geometry(&self, k: usize) -> ProjectedVertex {
+        let p = self.scene.mesh.positions()[k];
+        ProjectedVertex {
+            shade: ProjectedVertex::NO_SHADE,
+            ..project_vertex(&self.scene.camera, &self.projection, p)
+        }
+    }
+
+    /// The shading attribute of corner `k` of a streaming frame (`v`, from
+    /// [`Frame::streamed_vertex`]): `v`'s own, or found now and kept in `k`'s cache slot if
+    /// that still holds `k`. Out of line: one copy serves the three corners.
+    #[inline(never)]
+    fn streamed_shade(&self, k: usize, v: &ProjectedVertex, cache: &mut [VertexSlot]) -> [i32; 3] {
+        // NO_SHADE's first component is no vertex stage's.
+        if v.shade[0] != ProjectedVertex::NO_SHADE[0] {
+            return v.shade;
+        }
+        let shade = self.vertex_shade(k);
+        if let Some(set) = cache_set(k, cache) {
+            if let Some(slot) = set.iter_mut().find(|s| s.holds(k)) {
+                slot.set_shade(shade);
+            }
+        }
+        shade
     }
 
     /// What [`next_reaching`] needs to walk a streaming frame for `band`; `None` for a cached
@@ -717,14 +754,19 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 if small && scratch.spans.as_slice().is_empty() {
                     continue;
                 }
-                let corners = attrs.corners(self, idx, &pv);
+                let shades = match self.vertices {
+                    Vertices::Cached(_) => [pv[0].shade, pv[1].shade, pv[2].shade],
+                    Vertices::Rows { .. } => {
+                        [0, 1, 2].map(|k| self.streamed_shade(idx[k], pv[k], cache))
+                    }
+                };
+                let corners = attrs.corners(self, idx, shades);
                 let scale = self.attribute_values(&mut rv, &corners, depth, A::AFFINE_SLACK);
                 self.fill(&rv, &band, width, scale, sink, &mut scratch, small);
                 continue;
             }
-            let corner = attrs.corners(self, idx, &pv);
-            // Corners from the vertex cache carry no camera coordinates (see `VertexSlot`):
-            // a streaming frame transforms them again for the clipper.
+            // Corners from the vertex cache carry no camera coordinates nor, maybe, shading
+            // (see `VertexSlot`): a streaming frame runs the vertex stage again for the clipper.
             let again;
             let pv = match self.vertices {
                 Vertices::Cached(_) => pv,
@@ -733,6 +775,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     [&again[0], &again[1], &again[2]]
                 }
             };
+            let corner = attrs.corners(self, idx, [pv[0].shade, pv[1].shade, pv[2].shade]);
             self.draw_clipped::<K, N, A>(&pv, corner, clipped, &band, sink, &mut scratch);
         }
     }
@@ -975,6 +1018,18 @@ struct BandWalk<'a> {
     sides: [u8; 256],
     /// Each triangle's top row byte, or empty (see [`Vertices::Rows`]).
     tops: &'a [u8],
+}
+
+/// The slots of the vertex cache's set that may hold vertex `k` (see
+/// [`Frame::streamed_vertex`]), or `None` for no cache.
+#[inline]
+fn cache_set(k: usize, cache: &mut [VertexSlot]) -> Option<&mut [VertexSlot]> {
+    let ways = cache.len().min(2);
+    let sets = cache.len() / ways.max(1); // a power of two, or 0 for no cache
+    let first = (k & sets.wrapping_sub(1)) * ways;
+    cache
+        .get_mut(first..first + ways)
+        .filter(|set| !set.is_empty())
 }
 
 /// For a streaming frame (its vertices' row groups in `walk`), the first triangle at or after
@@ -1223,11 +1278,12 @@ trait Attributes<const K: usize> {
     /// slack takes those attributes affinely, and its pixels skip their perspective division.
     const AFFINE_SLACK: [u32; K];
 
+    /// The corners' attribute values from the mesh and their shading attributes `shades`.
     fn corners<I: VertexIndex>(
         &self,
         frame: &Frame<'_, I>,
         idx: [usize; 3],
-        pv: &[&ProjectedVertex; 3],
+        shades: [[i32; 3]; 3],
     ) -> [[i32; K]; 3];
 }
 
@@ -1243,9 +1299,9 @@ impl Attributes<3> for GouraudAttrs {
         &self,
         _: &Frame<'_, I>,
         _: [usize; 3],
-        pv: &[&ProjectedVertex; 3],
+        shades: [[i32; 3]; 3],
     ) -> [[i32; 3]; 3] {
-        [pv[0].shade, pv[1].shade, pv[2].shade]
+        shades
     }
 }
 
@@ -1265,12 +1321,12 @@ impl Attributes<6> for PhongAttrs {
         &self,
         frame: &Frame<'_, I>,
         idx: [usize; 3],
-        pv: &[&ProjectedVertex; 3],
+        shades: [[i32; 3]; 3],
     ) -> [[i32; 6]; 3] {
         let colors = frame.scene.mesh.colors();
         [0, 1, 2].map(|k| {
             let i = idx[k];
-            let n = pv[k].shade;
+            let n = shades[k];
             let c = colors[i].map(|c| c.to_bits() as i32);
             [n[0], n[1], n[2], c[0], c[1], c[2]]
         })

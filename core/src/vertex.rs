@@ -29,17 +29,17 @@ pub struct ProjectedVertex {
 
 /// One slot of a streaming frame's vertex cache (see [`crate::Frame::render_band_with_cache`]):
 /// a mesh vertex's index and what an unclipped triangle reads of its [`ProjectedVertex`]
-/// (screen position, reciprocal depth and shading attribute), packed in 24 bytes. A vertex that
-/// needs clipping is not kept (it is transformed again when asked for), so a vertex from the
-/// cache carries no camera coordinates; `Frame::draw` transforms a clipped triangle's corners
-/// again before clipping them.
+/// (screen position, reciprocal depth and, once a filled triangle has asked for it, shading
+/// attribute), packed in 24 bytes. A vertex that needs clipping is not kept (it is transformed
+/// again when asked for), so a vertex from the cache carries no camera coordinates;
+/// `Frame::draw` runs the vertex stage again for a clipped triangle's corners.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct VertexSlot {
     index: u32,
     screen: [i32; 2],
     inv_z: u32,
     /// The three shading components as 18-bit two's complement fields (bits 0..54), then
-    /// `z_exp` (bits 54..59).
+    /// `z_exp` (bits 54..59), and bit 63 set once the shading components are held.
     packed: u64,
 }
 
@@ -47,6 +47,8 @@ pub struct VertexSlot {
 /// (each within `sqrt(3) 2^15` for any `I2F14` normal) fit in [-2^17, 2^17).
 const SHADE_BITS: u32 = 18;
 const SHADE_MASK: u32 = (1 << SHADE_BITS) - 1;
+/// The bit of `packed` that marks the shading components as held.
+const SHADE_HELD: u64 = 1 << 63;
 
 impl VertexSlot {
     /// An empty slot, for initializing caches in `static`s or arrays.
@@ -57,11 +59,18 @@ impl VertexSlot {
         packed: 0,
     };
 
+    /// Whether this slot holds mesh vertex `index`.
+    #[inline]
+    pub(crate) fn holds(&self, index: usize) -> bool {
+        self.index as usize == index
+    }
+
     /// The vertex held for mesh vertex `index`, if this slot holds it (camera coordinates
-    /// zero: see the type).
+    /// zero, and the shading attribute [`ProjectedVertex::NO_SHADE`] unless held: see the
+    /// type).
     #[inline]
     pub(crate) fn get(&self, index: usize) -> Option<ProjectedVertex> {
-        if self.index as usize != index {
+        if !self.holds(index) {
             return None;
         }
         // Sign-extends a field from its top bit.
@@ -69,32 +78,51 @@ impl VertexSlot {
             let bits = (self.packed >> (SHADE_BITS * k)) as u32 & SHADE_MASK;
             ((bits << (32 - SHADE_BITS)) as i32) >> (32 - SHADE_BITS)
         };
+        let shade = if self.packed & SHADE_HELD != 0 {
+            [field(0), field(1), field(2)]
+        } else {
+            ProjectedVertex::NO_SHADE
+        };
         Some(ProjectedVertex {
             cam: [0; 3],
             screen: self.screen,
             outcode: 0,
-            shade: [field(0), field(1), field(2)],
-            z_exp: (self.packed >> (3 * SHADE_BITS)) as u8,
+            shade,
+            z_exp: (self.packed >> (3 * SHADE_BITS)) as u8 & 0x1f,
             inv_z: self.inv_z,
         })
     }
 
-    /// A slot holding `vertex` for mesh vertex `index` (below 2^24), or an empty slot for a
-    /// vertex it cannot keep: one that needs clipping, or a shading component outside 18 bits.
+    /// A slot holding `vertex` for mesh vertex `index` (below 2^24), with its shading
+    /// attribute if it has one that fits (see [`VertexSlot::set_shade`]), or an empty slot for
+    /// a vertex that needs clipping.
     #[inline]
     pub(crate) fn new(index: usize, vertex: &ProjectedVertex) -> VertexSlot {
-        let limit = 1 << (SHADE_BITS - 1);
-        if vertex.outcode != 0 || vertex.shade.iter().any(|c| !(-limit..limit).contains(c)) {
+        if vertex.outcode != 0 {
             return VertexSlot::EMPTY;
         }
-        let field =
-            |k: usize| ((vertex.shade[k] as u32 & SHADE_MASK) as u64) << (SHADE_BITS * k as u32);
-        VertexSlot {
+        let mut slot = VertexSlot {
             index: index as u32,
             screen: vertex.screen,
             inv_z: vertex.inv_z,
-            packed: field(0) | field(1) | field(2) | (vertex.z_exp as u64) << (3 * SHADE_BITS),
+            packed: (vertex.z_exp as u64 & 0x1f) << (3 * SHADE_BITS),
+        };
+        slot.set_shade(vertex.shade);
+        slot
+    }
+
+    /// Keeps the shading attribute `shade` in this slot, unless a component lies outside
+    /// 18 bits ([`ProjectedVertex::NO_SHADE`] among them), which is then found again when
+    /// asked for.
+    #[inline]
+    pub(crate) fn set_shade(&mut self, shade: [i32; 3]) {
+        let limit = 1 << (SHADE_BITS - 1);
+        if shade.iter().any(|c| !(-limit..limit).contains(c)) {
+            return;
         }
+        let field = |k: usize| ((shade[k] as u32 & SHADE_MASK) as u64) << (SHADE_BITS * k as u32);
+        let z_exp = self.packed & (0x1f << (3 * SHADE_BITS));
+        self.packed = field(0) | field(1) | field(2) | z_exp | SHADE_HELD;
     }
 }
 
@@ -105,6 +133,10 @@ impl Default for VertexSlot {
 }
 
 impl ProjectedVertex {
+    /// The shading attribute of a streamed vertex whose attribute has not been found yet: no
+    /// vertex stage gives it (each component is below 2^17 in magnitude).
+    pub(crate) const NO_SHADE: [i32; 3] = [i32::MIN; 3];
+
     /// A zeroed entry, for initializing scratch in `static`s.
     pub const ZERO: ProjectedVertex = ProjectedVertex {
         cam: [0; 3],
@@ -189,7 +221,8 @@ mod tests {
     use super::*;
 
     /// A slot gives back every field an unclipped triangle reads, at the ends of their ranges,
-    /// and keeps nothing for a vertex that needs clipping or whose shading does not fit.
+    /// keeps a shading attribute only once it is given and only if it fits, and keeps nothing for
+    /// a vertex that needs clipping.
     #[test]
     fn slots_keep_what_unclipped_triangles_read() {
         let limit = 1 << (SHADE_BITS - 1);
@@ -209,12 +242,38 @@ mod tests {
             let got = VertexSlot::new(77, &v).get(77).unwrap();
             assert_eq!(got, ProjectedVertex { cam: [0; 3], ..v });
             assert_eq!(VertexSlot::new(77, &v).get(78), None);
+            // Geometry first, the shading attribute later.
+            let bare = ProjectedVertex {
+                shade: ProjectedVertex::NO_SHADE,
+                ..v
+            };
+            let mut slot = VertexSlot::new(77, &bare);
+            assert_eq!(
+                slot.get(77).unwrap(),
+                ProjectedVertex {
+                    cam: [0; 3],
+                    ..bare
+                }
+            );
+            slot.set_shade(shade);
+            assert_eq!(slot.get(77).unwrap(), got);
         }
-        let v = ProjectedVertex {
-            shade: [0, limit, 0],
-            ..ProjectedVertex::ZERO
-        };
-        assert_eq!(VertexSlot::new(5, &v), VertexSlot::EMPTY);
+        // A component outside 18 bits is not kept: the geometry is, without it.
+        for shade in [[0, limit, 0], [-limit - 1, 0, 0]] {
+            let v = ProjectedVertex {
+                shade,
+                z_exp: 3,
+                ..ProjectedVertex::ZERO
+            };
+            let mut slot = VertexSlot::new(5, &v);
+            let want = ProjectedVertex {
+                shade: ProjectedVertex::NO_SHADE,
+                ..v
+            };
+            assert_eq!(slot.get(5).unwrap(), want);
+            slot.set_shade(shade);
+            assert_eq!(slot.get(5).unwrap(), want);
+        }
         let v = ProjectedVertex {
             outcode: 1,
             ..ProjectedVertex::ZERO
