@@ -113,7 +113,8 @@ const RSQRT_KNOTS: [u16; 385] = {
     let mut table = [0u16; 385];
     let mut j = 0;
     while j < 385 {
-        // 2^15 sqrt(512 / k) = sqrt(2^39 / k), rounded: (floor(sqrt(4 a)) + 1) / 2 with a = 2^39 / k.
+        // 2^15 sqrt(512 / k) = sqrt(2^39 / k), rounded: (floor(sqrt(4 a)) + 1) / 2 with
+        // a = 2^39 / k.
         let root = (((1u64 << 41) / (128 + j as u64)).isqrt() + 1) >> 1;
         table[j] = (root - (1 << 15)) as u16;
         j += 1;
@@ -127,8 +128,19 @@ pub const UNIT15: i32 = 1 << 15;
 /// Normalizes `v` to a unit vector in Q1.15 (components in [-2^15, 2^15]). Any `i32` components
 /// are accepted. Returns `None` for the zero vector.
 ///
+/// Everything is 32-bit, one multiply a product on every target (a Cortex-M0 included):
+/// - `v` is rounded to `w = v 2^(15 - b)`, where `b` is the bit length of its largest
+///   magnitude, so the largest `|w_i|` is in [2^14, 2^15] and no `|w_i|` exceeds 2^15. This
+///   rounding (at most 1/2 a component, against a length of at least 2^14) is the method's
+///   main error: at most `sqrt(3) / 2^15` in direction, 1.73 units of 2^-15;
+/// - `s = |w|^2` is in [2^28, 3 2^30], an exact `u32`; `x = s 4^f` (`f = 1` where `s < 2^30`)
+///   is in [2^30, 2^32), a mantissa `x / 2^32` in [1/4, 1);
+/// - `y ~= 2^15 / sqrt(x / 2^32)` (Q1.15, in [2^15, 2^16]) on the chord between two of 385
+///   table knots;
+/// - the unit component is `w_i / sqrt(s) = w_i y 2^(f - 16)`, rounded half up.
+///
 /// Worst error over the tests' sweep: 1.66 units of 2^-15 per component (bound checked: 3), and
-/// the result's length within 2^-14 of 1 (measured 4.8e-5). See [`normalize_q15_steps`] for the method.
+/// the result's length within 2^-14 of 1 (measured 4.8e-5).
 #[inline]
 pub fn normalize_q15(v: [i32; 3]) -> Option<[i32; 3]> {
     normalize_q15_steps(v, true)
@@ -141,19 +153,10 @@ pub fn normalize_q15_coarse(v: [i32; 3]) -> Option<[i32; 3]> {
     normalize_q15_steps(v, false)
 }
 
-/// [`normalize_q15`] with the reciprocal root interpolated between the table's knots
-/// (`interpolated`), or taken at the middle of its piece ([`normalize_q15_coarse`]). A choice
-/// made at run time (the frame's precision) keeps one copy of the code.
-///
-/// Everything is 32-bit, one multiply a product on every target (a Cortex-M0 included):
-/// - `v` is rounded to `w = v 2^(15 - b)`, where `b` is the bit length of its largest
-///   magnitude, so the largest `|w_i|` is in [2^14, 2^15] and no `|w_i|` exceeds 2^15. This
-///   rounding (at most 1/2 a component, against a length of at least 2^14) is the method's
-///   main error: at most `sqrt(3) / 2^15` in direction, 1.73 units of 2^-15;
-/// - `s = |w|^2` is in [2^28, 3 2^30], an exact `u32`; `x = s 4^f` (`f = 1` where `s < 2^30`)
-///   is in [2^30, 2^32), a mantissa `x / 2^32` in [1/4, 1);
-/// - `y ~= 2^15 / sqrt(x / 2^32)` (Q1.15, in [2^15, 2^16]) from [`RSQRT_KNOTS`];
-/// - the unit component is `w_i / sqrt(s) = w_i y 2^(f - 16)`, rounded half up.
+/// [`normalize_q15`] with the reciprocal root interpolated between the knots of
+/// [`RSQRT_KNOTS`] (`interpolated`), or taken at the middle of its piece
+/// ([`normalize_q15_coarse`]). A choice made at run time (the frame's precision) keeps one
+/// copy of the code.
 #[inline]
 pub(crate) fn normalize_q15_steps(v: [i32; 3], interpolated: bool) -> Option<[i32; 3]> {
     // The bit length of the largest magnitude is that of their OR.
@@ -173,9 +176,10 @@ pub(crate) fn normalize_q15_steps(v: [i32; 3], interpolated: bool) -> Option<[i3
     // Each square at most 2^30, the sum at most 3 2^30 < 2^32 and at least 2^28.
     let s = (w[0] * w[0]) as u32 + (w[1] * w[1]) as u32 + (w[2] * w[2]) as u32;
     let f = (s < 1 << 30) as u32;
-    let x = s << (2 * f); // [2^30, 2^32)
-                          // Knot j = x / 2^23 - 128 (0..384) and the position past it, 16 bits (the middle when not
-                          // interpolating).
+    // x in [2^30, 2^32).
+    let x = s << (2 * f);
+    // Knot j = x / 2^23 - 128 (0..384) and the position past it, 16 bits (the middle when not
+    // interpolating).
     let j = (x >> 23) as usize - 128;
     let frac = if interpolated {
         (x >> 7) & 0xffff
@@ -183,11 +187,12 @@ pub(crate) fn normalize_q15_steps(v: [i32; 3], interpolated: bool) -> Option<[i3
         1 << 15
     };
     let (lo, hi) = (RSQRT_KNOTS[j] as u32, RSQRT_KNOTS[j + 1] as u32);
-    // The knots decrease by at most 254 a piece, so the product is below 2^24.
-    let y = (1 << 15) + lo - (((lo - hi) * frac + (1 << 15)) >> 16); // [2^15, 2^16]
-                                                                     // |w_i| y + 2^(15 - f) must stay below 2^31. Where f = 0, |w_i| <= 2^15 needs y <= 2^16 - 2
-                                                                     // (y above that only where x is within 5e-5 of 2^30, a vector along an axis: one unit of
-                                                                     // 2^-15 lost there); where f = 1, |w_i| < 2^15 and any y <= 2^16 fits.
+    // The knots decrease by at most 254 a piece, so the product is below 2^24; y is in
+    // [2^15, 2^16].
+    let y = (1 << 15) + lo - (((lo - hi) * frac + (1 << 15)) >> 16);
+    // |w_i| y + 2^(15 - f) must stay below 2^31. Where f = 0, |w_i| <= 2^15 needs y <= 2^16 - 2
+    // (y above that only where x is within 5e-5 of 2^30, a vector along an axis: one unit of
+    // 2^-15 lost there); where f = 1, |w_i| < 2^15 and any y <= 2^16 fits.
     let y = y.min((1 << 16) - 2) as i32;
     let sh = 16 - f;
     let half = 1 << (sh - 1);
@@ -563,7 +568,7 @@ const RECIPROCAL_KNOTS: [u16; 257] = {
 };
 
 /// [`reciprocal_half_word`] with no division: the chord between the two knots of
-/// [`RECIPROCAL_KNOTS`] around `q` (`2^32 / q` is convex, so the chord is above it by at most
+/// `RECIPROCAL_KNOTS` around `q` (`2^32 / q` is convex, so the chord is above it by at most
 /// `h^2 / 8 max f'' = 128^2 / 8 * 2^33 / 2^45`, half a unit), then exact corrections by the
 /// remainder `2^32 - 1 - r q`, which must lie in `[0, q)`. The estimate is within three units,
 /// so the remainder (below 2^18 in magnitude) is exact in wrapping 32-bit arithmetic. Tested

@@ -60,6 +60,11 @@
 //!   and links no code of the other; a frame asked for a shading left out is refused with
 //!   [`Error::ShadingLeftOut`] ([`Shading::is_built`] tells beforehand). At least one is
 //!   needed.
+//! - `streaming` (default): streaming frames for small RAM (`Frame::new_streaming`,
+//!   `Frame::new_streaming_baked`, `BakedRows`, `Frame::row_groups`, in
+//!   `core/src/render/stream.rs`), one byte per vertex instead of a [`ProjectedVertex`]. A
+//!   firmware with a vertex buffer for whole frames leaves it out, and with it the band walk
+//!   and the vertex cache's code.
 //!
 //! ## No panics
 //! Every entry point checks its input (lengths, indices, coordinate and light bounds, image
@@ -96,7 +101,9 @@ pub mod vertex;
 pub use camera::{Camera, Projection, DEFAULT_NEAR};
 pub use error::{BufferKind, Error};
 pub use normals::vertex_normals;
-pub use render::{row_group_shift, BakedRows, Frame, Scene, DEPTH_ONE};
+#[cfg(feature = "streaming")]
+pub use render::{row_group_shift, BakedRows};
+pub use render::{Frame, Scene, DEPTH_ONE};
 pub use scene::{
     Color, Components, Culling, Lens, Light, Material, Mesh, Normal, Options, Position, Precision,
     Shading, VertexIndex, MAX_COORD, MAX_IMAGE_DIM, MAX_LIGHTS, MAX_LIGHT_COORD,

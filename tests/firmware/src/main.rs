@@ -7,7 +7,9 @@
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use fixshade_core::{BakedRows, Components, Culling, Frame, Options, Rgb565, Shading, VertexSlot};
+#[cfg(feature = "bands")]
+use fixshade_core::{BakedRows, VertexSlot};
+use fixshade_core::{Components, Culling, Frame, Options, Rgb565, Shading};
 use panic_semihosting as _;
 
 #[allow(dead_code)]
@@ -180,7 +182,16 @@ mod store {
 /// bytes in RAM), 8 rows with 16 slots 2 % more than 7 with 32, and 64 slots 3 % (Phong) and
 /// 7 % (Gouraud) fewer than 32.
 /// A scene that needs clipping takes the out-of-line clipper's 2.8 KB more, so at most 5 rows.
+#[cfg(feature = "bands")]
 const MAX_BAND: usize = 7;
+
+// A band mode needs the core's streaming frames (the `bands` feature); a full-frame build
+// leaves their code out.
+#[cfg(not(feature = "bands"))]
+const _: () = assert!(
+    config::BAND.is_none(),
+    "FIXSHADE_CONFIG asks for bands: build with the `bands` feature"
+);
 
 #[entry]
 fn main() -> ! {
@@ -211,11 +222,14 @@ fn main() -> ! {
         }
     };
     stack::paint();
+    #[cfg(feature = "bands")]
     let hash = if let Some(k) = config::BAND {
         band_frame(&scene, options, k)
     } else {
         full_frame(&scene, options)
     };
+    #[cfg(not(feature = "bands"))]
+    let hash = full_frame(&scene, options);
     match hash {
         Ok(h) => hprintln!(
             "firmware {} {} {}x{} {} hash={:016x}",
@@ -238,6 +252,7 @@ fn main() -> ! {
 /// Band rendering from the baked row bytes (`scene::ROWS` and `scene::TOPS` in flash, checked
 /// by `BakedRows::new`): no RAM per vertex, for small RAM.
 /// Never inlined, so that its buffers stay off `main`'s stack frame in full-frame builds.
+#[cfg(feature = "bands")]
 #[inline(never)]
 fn band_frame(
     scene: &fixshade_core::Scene<'static, scene::Index>,
