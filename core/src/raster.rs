@@ -83,10 +83,16 @@ impl<const N: usize> Planes<N> {
 /// counter-clockwise on screen (y down), that is, facing the eye.
 #[inline]
 pub(crate) fn signed_area<const N: usize>(v: &[RasterVertex<N>; 3]) -> i64 {
-    let (x0, y0) = (v[0].x as i64, v[0].y as i64);
+    screen_area(&[[v[0].x, v[0].y], [v[1].x, v[1].y], [v[2].x, v[2].y]])
+}
+
+/// [`signed_area`] of three screen positions (Q.12).
+#[inline]
+pub(crate) fn screen_area(s: &[[i32; 2]; 3]) -> i64 {
+    let (x0, y0) = (s[0][0] as i64, s[0][1] as i64);
     // Coordinate differences below 2^28: 32 x 32-bit products.
     let d = |a: i32, b: i64| (a as i64 - b) as i32;
-    mul_wide(d(v[1].x, x0), d(v[2].y, y0)) - mul_wide(d(v[2].x, x0), d(v[1].y, y0))
+    mul_wide(d(s[1][0], x0), d(s[2][1], y0)) - mul_wide(d(s[2][0], x0), d(s[1][1], y0))
 }
 
 /// Triangles whose extent `E` (largest coordinate difference from vertex 0, Q.12) satisfies

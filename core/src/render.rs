@@ -7,8 +7,8 @@ use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{
-    centre_box, fill_triangle, planes, signed_area, small_runs, Pixel, PixelBox, Planes,
-    RasterVertex, Spans, PLANE_FRACTION,
+    centre_box, fill_triangle, planes, screen_area, signed_area, small_runs, Pixel, PixelBox,
+    Planes, RasterVertex, Spans, PLANE_FRACTION,
 };
 use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
@@ -452,16 +452,14 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 let Some(area) = centre_box(&screen, (band.start, band.end), width as Pixel) else {
                     continue;
                 };
-                let mut rv = [0, 1, 2].map(|k| RasterVertex {
-                    x: screen[k][0],
-                    y: screen[k][1],
-                    values: [0; N],
-                });
-                let det = signed_area(&rv);
-                if self.options.culling == Culling::BackFaces && det >= 0 {
+                // Culling needs the area first; otherwise it waits until the triangle is known
+                // not to be hidden (half the triangles a band walks, on the course scene).
+                let culled_area =
+                    (self.options.culling == Culling::BackFaces).then(|| screen_area(&screen));
+                if culled_area.is_some_and(|det| det >= 0) {
                     continue;
                 }
-                let depth = corner_depths(&mut rv, &pv);
+                let (d, depth) = corner_depths(&pv);
                 if area.is_small() {
                     // Hidden already (a back face behind the front drawn first, say): see
                     // `Sink::hidden` for why the bound holds every fragment's key.
@@ -475,6 +473,12 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                         continue;
                     }
                 }
+                let det = culled_area.unwrap_or_else(|| screen_area(&screen));
+                let mut rv = [0, 1, 2].map(|k| RasterVertex {
+                    x: screen[k][0],
+                    y: screen[k][1],
+                    values: core::array::from_fn(|i| if i == 0 { d[k] } else { 0 }),
+                });
                 // A small triangle's covered spans, from its edge functions (see `small_runs`):
                 // one that covers no pixel centre is done before any setup.
                 let small = small_runs(&screen, det, &area, &mut scratch.spans);
@@ -726,15 +730,19 @@ fn store_depths<const N: usize>(
 
 /// [`depth_values`] for an unclipped triangle, from its corners' reciprocal depths (divided
 /// once per vertex): with `2^q <= z < 2^(q+1)` and `r = floor(2^(30 + q) / z)`, the corner's
-/// value is `floor(r / 2^(q - p)) = floor(2^(30 + p) / z)`, the same quotient, by a shift.
+/// value is `floor(r / 2^(q - p)) = floor(2^(30 + p) / z)`, the same quotient, by a shift. The
+/// values come back apart, for the corners' depth plane once the triangle is to be drawn.
 #[inline]
-fn corner_depths<const N: usize>(
-    rv: &mut [RasterVertex<N>; 3],
-    pv: &[&ProjectedVertex; 3],
-) -> DepthValues {
+fn corner_depths(pv: &[&ProjectedVertex; 3]) -> ([i32; 3], DepthValues) {
     let p = pv[0].z_exp.min(pv[1].z_exp).min(pv[2].z_exp) as u32;
     // inv_z is at most 2^30 and z_exp >= p: at most 2^30.
-    store_depths(rv, p, |k| (pv[k].inv_z >> (pv[k].z_exp as u32 - p)) as i32)
+    let d = [0, 1, 2].map(|k| (pv[k].inv_z >> (pv[k].z_exp as u32 - p)) as i32);
+    let depth = DepthValues {
+        exp: p,
+        min: d[0].min(d[1]).min(d[2]),
+        max: d[0].max(d[1]).max(d[2]),
+    };
+    (d, depth)
 }
 
 /// Where `draw` sends a triangle's covered runs.
