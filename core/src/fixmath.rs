@@ -256,7 +256,13 @@ pub fn powi_q30(x: u32, mut n: u32) -> u32 {
     let mul = |a: u32, b: u32| (mul_u32_wide(a, b) >> 30) as u32;
     while n > 0 {
         if n & 1 == 1 {
-            acc = mul(acc, base);
+            // 1 (2^30) times `base` is `base`: where a 64-bit product takes four multiplies
+            // (ARMv6-M), the first factor taken skips it. The same value everywhere.
+            acc = if cfg!(armv6m) && acc == ONE {
+                base
+            } else {
+                mul(acc, base)
+            };
         }
         n >>= 1;
         if n > 0 {

@@ -127,11 +127,11 @@ impl LightModel {
         let small = cfg!(armv6m) && n.iter().all(|c| c.unsigned_abs() <= 1 << 15);
         let cos = |a: [i32; 3], b: [i32; 3], small: bool| {
             if small {
-                dot_small(a, b) as i64
+                // Clamped in 32 bits, where the value is: the same result.
+                dot_small(a, b).clamp(-(1 << 30), 1 << 30) as i64
             } else {
-                dot(a, b)
+                dot(a, b).clamp(-(1 << 30), 1 << 30)
             }
-            .clamp(-(1 << 30), 1 << 30)
         };
         let nv = cos(n, v, small);
         for light in self.lights.iter() {
