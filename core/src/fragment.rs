@@ -69,10 +69,14 @@ pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale) -> [u8; 3] {
 /// direction to a light, divided by `z > 0`, is `light / z - (X, Y, 1)`, with
 /// `1/z = d / 2^(30 + exp)` from the depth plane `d`. No division, and exact where a triangle is
 /// huge next to its distance from the eye or a light.
+///
+/// At the default precision the direction to the eye is found at the pixel; at the fast ones
+/// it is `span_view`, found once for the span (see [`span_view`]).
 #[inline]
 pub(crate) fn phong(
     acc: &[i64; 7],
     ray: [i64; 2],
+    span_view: &core::cell::Cell<[i32; 3]>,
     scale: Scale,
     model: &LightModel,
     precision: Precision,
@@ -84,12 +88,13 @@ pub(crate) fn phong(
     let color = attributes(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
     let exp = scale.depth_exp;
     const ONE: i64 = 1 << RAY_FRACTION;
-    // |X|, |Y| < 2^48 (guard band): fit to 31 bits, keeping the direction. Only the specular
-    // term needs it.
-    let v = if model.has_specular() {
+    // Only the specular term needs the direction to the eye.
+    let v = if !model.has_specular() {
+        [0; 3]
+    } else if interpolated {
         unit(fit_i32([-ray[0], -ray[1], -ONE]))
     } else {
-        [0; 3]
+        span_view.get()
     };
     // d = 2^30 2^exp / z, at most 2^30 (plus rounding) and positive at a drawn pixel.
     let d = (acc[0] >> PLANE_FRACTION).max(1);
@@ -117,6 +122,21 @@ pub(crate) fn phong(
         unit(fit_i32(to_light))
     };
     model.intensity_with(n, v, color, to_light).map(to_u8)
+}
+
+/// [`view`] at a span's first pixel, for the fast precisions (out of line: the per-pixel
+/// loop keeps its own copy).
+#[inline(never)]
+pub(crate) fn span_view(ray: [i64; 2]) -> [i32; 3] {
+    view(ray, false)
+}
+
+/// The unit direction to the eye from a pixel's view ray `(X, Y)` (Q.28): `-(X, Y, 1)`
+/// normalized. `|X|, |Y| < 2^48` (guard band): fit to 31 bits first, keeping the direction.
+#[inline]
+pub(crate) fn view(ray: [i64; 2], interpolated: bool) -> [i32; 3] {
+    let v = fit_i32([-ray[0], -ray[1], -(1 << RAY_FRACTION)]);
+    normalize_q15_steps(v, interpolated).unwrap_or([0; 3])
 }
 
 #[cfg(test)]

@@ -16,6 +16,7 @@ use crate::scene::{
 };
 use crate::vertex::{light_vertex, project_vertex, ProjectedVertex, VertexSlot};
 use crate::{BufferKind, Error};
+use core::cell::Cell;
 use core::ops::Range;
 use embedded_graphics_core::pixelcolor::{PixelColor, Rgb888};
 
@@ -341,6 +342,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     model: &self.model,
                     rays: self.projection.rays(),
                     precision: self.options.precision,
+                    span_view: Cell::new([0; 3]),
                 };
                 let mut sink = Shade {
                     target: &mut target,
@@ -920,13 +922,20 @@ struct Phong<'m> {
     model: &'m LightModel,
     rays: Rays,
     precision: Precision,
+    /// At the fast precisions, the direction to the eye at the first pixel of the span being
+    /// drawn, which serves the whole span (see `Precision::Fast`).
+    span_view: Cell<[i32; 3]>,
 }
 impl Fragment<7> for Phong<'_> {
     /// The view ray `(x/z, y/z)` in Q.28.
     type Ray = [i64; 2];
     #[inline]
     fn start(&self, i: Pixel, j: Pixel) -> [i64; 2] {
-        self.rays.at(i, j)
+        let ray = self.rays.at(i, j);
+        if self.precision != Precision::Default && self.model.has_specular() {
+            self.span_view.set(fragment::span_view(ray));
+        }
+        ray
     }
     #[inline]
     fn step(&self, ray: &mut [i64; 2]) {
@@ -934,7 +943,14 @@ impl Fragment<7> for Phong<'_> {
     }
     #[inline]
     fn shade(&self, acc: &[i64; 7], ray: &[i64; 2], scale: Scale) -> [u8; 3] {
-        fragment::phong(acc, *ray, scale, self.model, self.precision)
+        fragment::phong(
+            acc,
+            *ray,
+            &self.span_view,
+            scale,
+            self.model,
+            self.precision,
+        )
     }
 }
 

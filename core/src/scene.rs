@@ -232,16 +232,19 @@ pub enum Culling {
 /// Speed against accuracy of the per-pixel work (measured by `fixshade bench --precision all`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Precision {
-    /// Perspective-correct attributes, unit vectors to 2^-15 (one Newton step): the
-    /// configuration the accuracy tests hold to their tolerances. A triangle whose colours (or
+    /// Perspective-correct attributes, unit vectors to 2^-15 (the reciprocal root interpolated
+    /// in its table), the direction to the eye found at each pixel: the configuration the
+    /// accuracy tests hold to their tolerances. A triangle whose colours (or
     /// Gouraud intensities) vary so little across its depth range that affine interpolation is
     /// within 2^-13 of the perspective-correct colour (2^-14 of full light for Gouraud) at
     /// every pixel takes them affinely,
     /// skipping their per-pixel division; normals are always weighted.
     #[default]
     Default,
-    /// Per-pixel unit vectors from the reciprocal-square-root table alone (error up to 2^-8),
-    /// skipping the Newton step.
+    /// Per-pixel unit vectors from the reciprocal-square-root table's nearest piece, not
+    /// interpolated (error below 2^-9), and Phong's direction to the eye found once a span, at
+    /// its first pixel (across a span of `n` pixels it turns by about `n` times the angle a
+    /// pixel subtends), instead of at each pixel.
     Fast,
     /// `Fast`, and attributes interpolated affinely in screen space (no per-pixel perspective
     /// division): exact at the corners, off inside triangles that span a range of depths.
