@@ -1,7 +1,7 @@
 //! The pipeline: vertex stage once per frame, then per triangle clip, project, fill and shade,
 //! into a caller's colour and depth buffers, for a whole frame or a band of rows.
 
-use crate::camera::{Camera, Projection, Rays, SUBPIXEL_BITS};
+use crate::camera::{Camera, Projection, Rays};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
 use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide};
 use crate::fragment;
@@ -133,7 +133,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     ) -> Result<Self, Error> {
         let mut frame = Frame::check(scene, options, width, height, scratch.len())?;
         for (k, out) in scratch.iter_mut().enumerate() {
-            *out = frame.vertex_stage(k);
+            *out = frame.vertex_geometry(k);
+            out.shade = frame.vertex_shade(k);
         }
         frame.vertices = Vertices::Cached(scratch);
         Ok(frame)
@@ -190,7 +191,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         })
     }
 
-    /// The vertex stage for vertex `k`: transform, project, and its shading attribute.
+    /// The vertex stage for vertex `k`: transform, project, and its shading attribute (a
+    /// streaming frame's, for the clipper; a cached frame runs it into its scratch).
+    #[cfg(feature = "streaming")]
     #[inline(never)]
     fn vertex_stage(&self, k: usize) -> ProjectedVertex {
         ProjectedVertex {

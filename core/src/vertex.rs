@@ -45,9 +45,12 @@ pub struct VertexSlot {
 
 /// Bits of each packed shading component: Gouraud's [0, 2^16] and Phong's rotated normals
 /// (each within `sqrt(3) 2^15` for any `I2F14` normal) fit in [-2^17, 2^17).
+#[cfg(feature = "streaming")]
 const SHADE_BITS: u32 = 18;
+#[cfg(feature = "streaming")]
 const SHADE_MASK: u32 = (1 << SHADE_BITS) - 1;
 /// The bit of `packed` that marks the shading components as held.
+#[cfg(feature = "streaming")]
 const SHADE_HELD: u64 = 1 << 63;
 
 impl VertexSlot {
@@ -58,7 +61,12 @@ impl VertexSlot {
         inv_z: 0,
         packed: 0,
     };
+}
 
+/// What streaming frames (cargo feature `streaming`) keep and read; a cached frame ignores the
+/// cache.
+#[cfg(feature = "streaming")]
+impl VertexSlot {
     /// Whether this slot holds mesh vertex `index`.
     #[inline]
     pub(crate) fn holds(&self, index: usize) -> bool {
@@ -216,7 +224,8 @@ pub(crate) fn project_vertex(
     }
 }
 
-#[cfg(test)]
+// The vertex cache's slots, which only streaming frames use.
+#[cfg(all(test, feature = "streaming"))]
 mod tests {
     use super::*;
 

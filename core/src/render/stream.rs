@@ -4,6 +4,7 @@
 //! again there, through a small vertex cache. Same pixels as a cached frame.
 
 use super::*;
+use crate::camera::SUBPIXEL_BITS;
 
 /// Row bytes made by [`Frame::row_groups`] (kept in flash, say: `fixshade bake` writes them),
 /// checked against their scene and image size, for [`Frame::new_streaming_baked`]. They are
