@@ -581,7 +581,9 @@ const RECIPROCAL_KNOTS: [u16; 257] = {
 /// against the division for every `q`.
 #[inline]
 pub fn reciprocal_half_word_narrow(q: u32) -> u32 {
-    let q = q.clamp(1 << 15, (1 << 16) - 1); // in range by contract
+    // In range by contract (the only caller's divisor is the top 16 bits of a value in
+    // [2^29, 2^30)); the clamp keeps the table index in bounds whatever is passed.
+    let q = q.clamp(1 << 15, (1 << 16) - 1);
     let j = (q >> 7) as usize - 256; // 0..256
     let frac = q & 127;
     let (lo, hi) = (RECIPROCAL_KNOTS[j] as u32, RECIPROCAL_KNOTS[j + 1] as u32);

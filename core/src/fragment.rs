@@ -124,19 +124,14 @@ pub(crate) fn phong(
     model.intensity_with(n, v, color, to_light).map(to_u8)
 }
 
-/// [`view`] at a span's first pixel, for the fast precisions (out of line: the per-pixel
-/// loop keeps its own copy).
+/// The unit direction to the eye at a span's first pixel, for the fast precisions: its view
+/// ray `(X, Y)` (Q.28) as `-(X, Y, 1)`, fit to 31 bits (`|X|, |Y| < 2^48` in the guard band)
+/// keeping the direction, then normalized from the table's nearest piece. Out of line: the
+/// per-pixel loop keeps its own copy for the default precision.
 #[inline(never)]
 pub(crate) fn span_view(ray: [i64; 2]) -> [i32; 3] {
-    view(ray, false)
-}
-
-/// The unit direction to the eye from a pixel's view ray `(X, Y)` (Q.28): `-(X, Y, 1)`
-/// normalized. `|X|, |Y| < 2^48` (guard band): fit to 31 bits first, keeping the direction.
-#[inline]
-pub(crate) fn view(ray: [i64; 2], interpolated: bool) -> [i32; 3] {
     let v = fit_i32([-ray[0], -ray[1], -(1 << RAY_FRACTION)]);
-    normalize_q15_steps(v, interpolated).unwrap_or([0; 3])
+    normalize_q15_steps(v, false).unwrap_or([0; 3])
 }
 
 #[cfg(test)]
