@@ -164,7 +164,11 @@ impl LightModel {
         let mut out = [0u32; 3];
         for k in 0..3 {
             // C (Q12, below 2^16) x sum (Q16, at most 2^28) >> 12 = Q16, below 2^32.
-            let lit = (mul_u32_wide(color[k], sum[k]) >> 12) as u32;
+            let lit = if cfg!(armv6m) {
+                lit_narrow(color[k], sum[k])
+            } else {
+                (mul_u32_wide(color[k], sum[k]) >> 12) as u32
+            };
             out[k] = (self.ambient[k] as u32 + lit.min(ONE_Q16 as u32)).min(ONE_Q16 as u32);
         }
         out
@@ -187,6 +191,15 @@ pub(crate) fn dot_small(a: [i32; 3], b: [i32; 3]) -> i32 {
     a[0].wrapping_mul(b[0])
         .wrapping_add(a[1].wrapping_mul(b[1]))
         .wrapping_add(a[2].wrapping_mul(b[2]))
+}
+
+/// `(c s) >> 12` for `c < 2^16` and `s <= 2^28` (a colour times its light sum, see
+/// [`LightModel::intensity_with`]) from two 16 x 16-bit products, where a 64-bit product takes
+/// four (ARMv6-M): with `s = sh 2^16 + sl`, `(c s) >> 12 = ((c sl) >> 12) + ((c sh) << 4)`
+/// exactly, `c sl` below 2^32, `c sh` below 2^28, and the sum below 2^32.
+#[inline]
+pub(crate) fn lit_narrow(c: u32, s: u32) -> u32 {
+    ((c * (s & 0xffff)) >> 12) + ((c * (s >> 16)) << 4)
 }
 
 /// The 8-bit value `round(255 I)` of a Q16 intensity in [0, 65536].
@@ -376,6 +389,32 @@ mod tests {
             let lit = (color[k] as u64).saturating_mul(sum[k]) >> 12;
             model.ambient[k].saturating_add(lit).min(ONE_Q16) as u32
         })
+    }
+
+    /// The ARMv6-M colour product is the 64-bit one at the ends of its ranges and over random
+    /// colours and sums.
+    #[test]
+    fn narrow_lit_is_the_wide_product() {
+        let mut next = crate::fixmath::xorshift(0x510e_527f_ade6_82d1);
+        let ends = [0u32, 1, 4095, 4096, 0xffff];
+        let sums = [0u32, 1, 0xffff, 0x1_0000, (1 << 28) - 1, 1 << 28];
+        let random = (0..200_000).map(|_| {
+            (
+                (next() % (1 << 16)) as u32,
+                (next() % ((1 << 28) + 1)) as u32,
+            )
+        });
+        for (c, s) in ends
+            .iter()
+            .flat_map(|&c| sums.iter().map(move |&s| (c, s)))
+            .chain(random)
+        {
+            assert_eq!(
+                lit_narrow(c, s),
+                (mul_u32_wide(c, s) >> 12) as u32,
+                "{c} {s}"
+            );
+        }
     }
 
     /// The 32-bit dot product is the 64-bit one for every vector of components up to 2^15 against
