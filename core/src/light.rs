@@ -155,9 +155,16 @@ impl LightModel {
             for (s, il) in sum.iter_mut().zip(light.intensity) {
                 // Il t (Il < 2^32) as min(Il t, 2^64 - 1): the low product plus Il 2^32 for
                 // t's top bit.
-                let p =
-                    mul_u32_wide(il as u32, t_lo).saturating_add(if t_hi { il << 32 } else { 0 });
-                let term = (p >> 16).min(SUM_MAX as u64) as u32;
+                let term = if cfg!(armv6m) && !t_hi && il <= 1 << 16 {
+                    term_narrow(il as u32, t_lo).min(SUM_MAX)
+                } else {
+                    let p = mul_u32_wide(il as u32, t_lo).saturating_add(if t_hi {
+                        il << 32
+                    } else {
+                        0
+                    });
+                    (p >> 16).min(SUM_MAX as u64) as u32
+                };
                 *s = (*s + term).min(SUM_MAX); // below 2^29 before the clamp
             }
         }
@@ -191,6 +198,18 @@ pub(crate) fn dot_small(a: [i32; 3], b: [i32; 3]) -> i32 {
     a[0].wrapping_mul(b[0])
         .wrapping_add(a[1].wrapping_mul(b[1]))
         .wrapping_add(a[2].wrapping_mul(b[2]))
+}
+
+/// `(il t) >> 16` for a light intensity `il <= 2^16` (at most 1.0, U16F16 bits) and any `t`,
+/// with no 64-bit product (ARMv6-M): `t` itself at 1.0, else `il (t >> 16)` (below 2^32) plus
+/// `(il (t mod 2^16)) >> 16` (below 2^16), exactly, the sum below 2^32.
+#[inline]
+pub(crate) fn term_narrow(il: u32, t: u32) -> u32 {
+    if il == 1 << 16 {
+        t
+    } else {
+        il * (t >> 16) + ((il * (t & 0xffff)) >> 16)
+    }
 }
 
 /// `(c s) >> 12` for `c < 2^16` and `s <= 2^28` (a colour times its light sum, see
@@ -389,6 +408,23 @@ mod tests {
             let lit = (color[k] as u64).saturating_mul(sum[k]) >> 12;
             model.ambient[k].saturating_add(lit).min(ONE_Q16) as u32
         })
+    }
+
+    /// The ARMv6-M light term is the 64-bit one for every intensity up to 1.0 at the ends of
+    /// `t`'s range and over random ones.
+    #[test]
+    fn narrow_term_is_the_wide_product() {
+        let mut next = crate::fixmath::xorshift(0x9b05_688c_2b3e_6c1f);
+        let ts = [0u32, 1, 0xffff, 0x1_0000, u32::MAX - 1, u32::MAX];
+        for il in (0..=1u32 << 16)
+            .step_by(7)
+            .chain([1 << 16, (1 << 16) - 1, 1])
+        {
+            for t in ts.into_iter().chain((0..20).map(|_| next() as u32)) {
+                let want = (mul_u32_wide(il, t) >> 16) as u32;
+                assert_eq!(term_narrow(il, t), want, "{il} {t}");
+            }
+        }
     }
 
     /// The ARMv6-M colour product is the 64-bit one at the ends of its ranges and over random
