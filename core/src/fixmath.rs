@@ -122,6 +122,15 @@ const RSQRT_KNOTS: [u16; 385] = {
     table
 };
 
+/// The value `frac / 2^bits` of the way from knot value `lo` down to the next one, `hi <= lo`,
+/// rounded: `lo - round((lo - hi) frac / 2^bits)` for `frac < 2^bits`, in `[hi, lo]`. The
+/// callers bound `(lo - hi) frac` below 2^32. Both knot tables ([`RSQRT_KNOTS`],
+/// `RECIPROCAL_KNOTS`) are read this way.
+#[inline]
+fn chord(lo: u32, hi: u32, frac: u32, bits: u32) -> u32 {
+    lo - (((lo - hi) * frac + (1 << (bits - 1))) >> bits)
+}
+
 /// A unit vector in Q1.15 (`UNIT15 = 1.0`).
 pub const UNIT15: i32 = 1 << 15;
 
@@ -189,7 +198,7 @@ pub(crate) fn normalize_q15_steps(v: [i32; 3], interpolated: bool) -> Option<[i3
     let (lo, hi) = (RSQRT_KNOTS[j] as u32, RSQRT_KNOTS[j + 1] as u32);
     // The knots decrease by at most 254 a piece, so the product is below 2^24; y is in
     // [2^15, 2^16].
-    let y = (1 << 15) + lo - (((lo - hi) * frac + (1 << 15)) >> 16);
+    let y = (1 << 15) + chord(lo, hi, frac, 16);
     // |w_i| y + 2^(15 - f) must stay below 2^31. Where f = 0, |w_i| <= 2^15 needs y <= 2^16 - 2
     // (y above that only where x is within 5e-5 of 2^30, a vector along an axis: one unit of
     // 2^-15 lost there); where f = 1, |w_i| < 2^15 and any y <= 2^16 fits.
@@ -588,7 +597,7 @@ pub fn reciprocal_half_word_narrow(q: u32) -> u32 {
     let frac = q & 127;
     let (lo, hi) = (RECIPROCAL_KNOTS[j] as u32, RECIPROCAL_KNOTS[j + 1] as u32);
     // The knots fall by at most 512 a piece: the product is below 2^16.
-    let mut r = (1 << 16) + lo - (((lo - hi) * frac + 64) >> 7);
+    let mut r = (1 << 16) + chord(lo, hi, frac, 7);
     let mut rem = u32::MAX.wrapping_sub(r.wrapping_mul(q)) as i32;
     while rem < 0 {
         r -= 1;

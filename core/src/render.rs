@@ -712,20 +712,9 @@ fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthV
         .unwrap_or(1)
         .max(1);
     let p = bit_length(z_near as u64) - 1; // 2^p <= z_near < 2^(p+1), p <= 30
-    store_depths(rv, p, |k| depth_value(z[k], p).min(DEPTH_ONE) as i32)
-}
-
-/// Stores each corner's depth plane value `d(k)` (in [0, 2^30]) for exponent `p`, and their
-/// range.
-#[inline]
-fn store_depths<const N: usize>(
-    rv: &mut [RasterVertex<N>],
-    p: u32,
-    d: impl Fn(usize) -> i32,
-) -> DepthValues {
     let (mut min, mut max) = (DEPTH_ONE as i32, 0);
-    for (k, r) in rv.iter_mut().enumerate() {
-        let d = d(k);
+    for (r, &z) in rv.iter_mut().zip(z) {
+        let d = depth_value(z, p).min(DEPTH_ONE) as i32; // in [0, 2^30]
         r.values[0] = d;
         min = min.min(d);
         max = max.max(d);
