@@ -87,6 +87,7 @@ compile_error!("fixshade-core needs at least one shading: enable the feature `go
 
 pub mod camera;
 mod clip;
+mod depth;
 mod error;
 pub mod fixmath;
 mod fragment;
@@ -99,6 +100,7 @@ mod sort;
 pub mod vertex;
 
 pub use camera::{Camera, Projection, DEFAULT_NEAR};
+pub use depth::Depth;
 pub use error::{BufferKind, Error};
 pub use normals::vertex_normals;
 #[cfg(feature = "streaming")]

@@ -3,6 +3,7 @@
 
 use crate::camera::{Camera, Projection, Rays};
 use crate::clip::{clip_polygon, ClipVertex, Polygon, CAM_FRACTION, CLIP_ATTRS};
+use crate::depth::{Depth, DepthRange};
 use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide};
 use crate::fragment;
 use crate::light::LightModel;
@@ -80,6 +81,8 @@ pub struct Frame<'a, I: VertexIndex> {
     projection: Projection,
     model: LightModel,
     vertices: Vertices<'a>,
+    /// The depth range of `u16` depth keys.
+    depth_range: DepthRange,
     /// Front-to-back drawing order (see [`Frame::new_sorted`]); empty for mesh order.
     order: &'a [u64],
 }
@@ -187,6 +190,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             projection,
             model,
             vertices: Vertices::Cached(&[]),
+            depth_range: DepthRange::new(&scene.camera, scene.mesh.bounds()),
             order: &[],
         })
     }
@@ -259,22 +263,23 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     }
 
     /// Renders the whole image into `colors` and `depth` (`width * height` entries each,
-    /// row-major, row 0 at the top).
-    pub fn render<C: PixelColor + From<Rgb888>>(
+    /// row-major, row 0 at the top). The depth buffer's entries are `u32` or `u16` (see
+    /// [`Depth`]).
+    pub fn render<C: PixelColor + From<Rgb888>, D: Depth>(
         &self,
         colors: &mut [C],
-        depth: &mut [u32],
+        depth: &mut [D],
     ) -> Result<(), Error> {
         self.render_band(0..self.height(), colors, depth)
     }
 
     /// Renders rows `rows` of the image into buffers of `rows.len() * width` entries. Every
     /// split of the image into bands gives exactly the pixels of the whole frame.
-    pub fn render_band<C: PixelColor + From<Rgb888>>(
+    pub fn render_band<C: PixelColor + From<Rgb888>, D: Depth>(
         &self,
         rows: Range<usize>,
         colors: &mut [C],
-        depth: &mut [u32],
+        depth: &mut [D],
     ) -> Result<(), Error> {
         self.render_band_with_cache(rows, colors, depth, &mut [])
     }
@@ -285,11 +290,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     /// then mostly transformed once in the band instead of once per triangle. The cache holds
     /// nothing between calls (it is emptied first), and the pixels are those of `render_band`.
     /// A frame with a vertex buffer ignores it.
-    pub fn render_band_with_cache<C: PixelColor + From<Rgb888>>(
+    pub fn render_band_with_cache<C: PixelColor + From<Rgb888>, D: Depth>(
         &self,
         rows: Range<usize>,
         colors: &mut [C],
-        depth: &mut [u32],
+        depth: &mut [D],
         cache: &mut [VertexSlot],
     ) -> Result<(), Error> {
         let (w, h) = (self.width(), self.height());
@@ -314,10 +319,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             }
         }
         colors.fill(C::from(self.scene.background));
-        depth.fill(0);
+        depth.fill(D::EMPTY);
         let mut target = Target {
             colors,
             depth,
+            range: self.depth_range,
             width: w,
             rows: rows.start as Pixel..rows.end as Pixel,
         };
@@ -469,12 +475,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     // Hidden already (a back face behind the front drawn first, say): see
                     // `Sink::hidden` for why the bound holds every fragment's key.
                     // depth.max <= 2^30, so the bound is below 2^31 and the accumulator below
-                    // 2^55, where `depth_key` is monotonic.
+                    // 2^55, where every depth format's key is monotonic.
                     let bound = depth.max + ((depth.max - depth.min) >> 8) + 16;
-                    if sink.hidden(
-                        &area,
-                        depth_key((bound as i64) << PLANE_FRACTION, depth.exp),
-                    ) {
+                    if sink.hidden(&area, (bound as i64) << PLANE_FRACTION, depth.exp) {
                         continue;
                     }
                 }
@@ -744,35 +747,39 @@ trait Sink<const N: usize> {
     /// A run of pixels `i0..i1` of row `j`, with the triangle's planes and their scale.
     fn span(&mut self, planes: &Planes<N>, j: Pixel, i0: Pixel, i1: Pixel, scale: Scale);
 
-    /// Whether every pixel of `area` already holds a depth key of at least `key`, so that no
-    /// fragment with a key up to `key` can pass there and the triangle can be skipped.
+    /// Whether every pixel of `area` already holds a depth key of at least the key of depth
+    /// accumulator `bound` on a triangle of depth exponent `exp`, so that no fragment with a
+    /// key up to it can pass there and the triangle can be skipped.
     ///
-    /// `draw` asks this for small unclipped triangles (see [`PixelBox::is_small`]) with `key`
-    /// the key of `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its corners'
+    /// `draw` asks this for small unclipped triangles (see [`PixelBox::is_small`]) with `bound`
+    /// the accumulator of `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its corners'
     /// convex combination (at most `d_max`) up to the planes' error (see `raster::planes`):
     /// below `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per step from the origin (at most 66
     /// steps here) plus 2^-12, for any shape (slivers take the exact path), far inside the
     /// margin. The key is monotonic in the value, so the skip changes no pixel.
-    fn hidden(&self, _area: &PixelBox, _key: u32) -> bool {
+    fn hidden(&self, _area: &PixelBox, _bound: i64, _exp: u32) -> bool {
         false
     }
 }
 
 /// Shades into a band's buffers.
-struct Shade<'t, 'b, C, F> {
-    target: &'t mut Target<'b, C>,
+struct Shade<'t, 'b, C, D, F> {
+    target: &'t mut Target<'b, C, D>,
     fragment: &'t F,
 }
 
-impl<const N: usize, C: PixelColor + From<Rgb888>, F: Fragment<N>> Sink<N> for Shade<'_, '_, C, F> {
+impl<const N: usize, C: PixelColor + From<Rgb888>, D: Depth, F: Fragment<N>> Sink<N>
+    for Shade<'_, '_, C, D, F>
+{
     #[inline]
     fn span(&mut self, planes: &Planes<N>, j: Pixel, i0: Pixel, i1: Pixel, scale: Scale) {
         self.target.span(planes, j, i0, i1, scale, self.fragment);
     }
 
     #[inline]
-    fn hidden(&self, area: &PixelBox, key: u32) -> bool {
+    fn hidden(&self, area: &PixelBox, bound: i64, exp: u32) -> bool {
         let t = &self.target;
+        let key = D::key(bound, exp, &t.range);
         area.rows.clone().all(|j| {
             let row = (j - t.rows.start) as usize * t.width;
             t.depth[row + area.cols.start as usize..row + area.cols.end as usize]
@@ -799,14 +806,16 @@ impl<const N: usize> Sink<N> for Coverage<'_> {
 }
 
 /// The band being drawn.
-struct Target<'b, C> {
+struct Target<'b, C, D> {
     colors: &'b mut [C],
-    depth: &'b mut [u32],
+    depth: &'b mut [D],
+    /// The frame's depth range, for `u16` keys.
+    range: DepthRange,
     width: usize,
     rows: Range<Pixel>,
 }
 
-impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
+impl<C: PixelColor + From<Rgb888>, D: Depth> Target<'_, C, D> {
     /// Depth-tests the pixels `i0..i1` of row `j` and shades those that pass.
     #[inline]
     fn span<const N: usize, F: Fragment<N>>(
@@ -823,7 +832,7 @@ impl<C: PixelColor + From<Rgb888>> Target<'_, C> {
         // rows and columns were clipped to the band: the index is in bounds.
         let row = (j - self.rows.start) as usize * self.width;
         for i in i0 as usize..i1 as usize {
-            let d = depth_key(acc[0], scale.depth_exp);
+            let d = D::key(acc[0], scale.depth_exp, &self.range);
             let slot = row + i;
             if d > self.depth[slot] {
                 self.depth[slot] = d;
@@ -944,21 +953,6 @@ impl Fragment<7> for Phong<'_> {
             self.precision,
         )
     }
-}
-
-/// The depth-buffer key of a pixel: monotonic in `1/z` over the whole depth range with 25
-/// significant bits (relative precision 2^-25, like a float), from the depth accumulator
-/// `x = d 2^24` (`0 < d <= 2^30` up to rounding, so `x < 2^55`) and the triangle's exponent `p`
-/// (`1/z = x / 2^(54 + p)`). Layout: 7-bit exponent `bitlen(x) - p + 31` (in 1..=86) above the
-/// 25 bits that follow the leading one. Never 0, the empty pixel's key.
-#[inline]
-pub(crate) fn depth_key(acc: i64, p: u32) -> u32 {
-    // Positive at a drawn pixel; `| 1` keeps it nonzero for the bit count whatever the rounding.
-    let x = acc as u64 | 1;
-    let (top, lz) = crate::fixmath::leading_word(x); // lz >= 9 at a drawn pixel
-    let mantissa = (top >> 6) & ((1 << 25) - 1); // bits 38..63 of x shifted
-    let exponent = (63 - lz) + 31 - p; // (0..=54) + 31 - (0..=30): 1..=85
-    (exponent << 25) | mantissa
 }
 
 /// Per-corner attributes of a triangle, before clipping (each below 2^16 in magnitude).

@@ -53,6 +53,8 @@ pub struct Mesh<'a, I: VertexIndex> {
     normals: &'a [Normal],
     colors: &'a [Color],
     triangles: &'a [[I; 3]],
+    /// The least and the largest coordinates of `positions` (zero for an empty mesh).
+    bounds: [Position; 2],
 }
 
 impl<'a, I: VertexIndex> Mesh<'a, I> {
@@ -71,13 +73,14 @@ impl<'a, I: VertexIndex> Mesh<'a, I> {
                 colors: colors.len(),
             });
         }
-        check_positions(positions)?;
+        let bounds = check_positions(positions)?;
         check_triangles(triangles, positions.len())?;
         Ok(Mesh {
             positions,
             normals,
             colors,
             triangles,
+            bounds,
         })
     }
 
@@ -97,16 +100,30 @@ impl<'a, I: VertexIndex> Mesh<'a, I> {
     pub fn triangles(&self) -> &'a [[I; 3]] {
         self.triangles
     }
+    /// The least and the largest coordinates of the positions, per axis (zero for an empty
+    /// mesh).
+    pub fn bounds(&self) -> [Position; 2] {
+        self.bounds
+    }
 }
 
-/// Checks that every coordinate lies within `±MAX_COORD`.
-pub(crate) fn check_positions(positions: &[Position]) -> Result<(), Error> {
+/// Checks that every coordinate lies within `±MAX_COORD`, and gives the least and the largest
+/// coordinates per axis (zero for no positions).
+pub(crate) fn check_positions(positions: &[Position]) -> Result<[Position; 2], Error> {
+    let mut bounds = match positions.first() {
+        Some(&p) => [p, p],
+        None => [[0; 3]; 2],
+    };
     for (vertex, p) in positions.iter().enumerate() {
         if p.iter().any(|c| c.unsigned_abs() > MAX_COORD as u32) {
             return Err(Error::CoordinateOutOfRange { vertex });
         }
+        for k in 0..3 {
+            bounds[0][k] = bounds[0][k].min(p[k]);
+            bounds[1][k] = bounds[1][k].max(p[k]);
+        }
     }
-    Ok(())
+    Ok(bounds)
 }
 
 /// Checks that every index names a vertex.

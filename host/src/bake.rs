@@ -231,10 +231,11 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
         let px = w * rows;
         let _ = writeln!(
             o,
-            "RAM, {name} of {rows} rows: colour {} bytes (RGB565; {} as RGB888), depth {} bytes; per-vertex scratch {} bytes cached, {} streaming, or 0 streaming from the baked row bytes; front-to-back order {} bytes (optional)",
+            "RAM, {name} of {rows} rows: colour {} bytes (RGB565; {} as RGB888), depth {} bytes (32-bit; {} at 16-bit); per-vertex scratch {} bytes cached, {} streaming, or 0 streaming from the baked row bytes; front-to-back order {} bytes (optional)",
             px * 2,
             px * 4,
             px * 4,
+            px * 2,
             v * pv,
             v,
             t * 8

@@ -6,7 +6,7 @@
 //! timed loop, so `--frames 3` minus `--frames 1` counts exactly two frames of work.
 
 use crate::compare::{compare, ErrorStats};
-use crate::convert::{CoreBuffers, CoreScene};
+use crate::convert::{CoreBuffers, CoreScene, DepthBuffer};
 use crate::reference::{render_reference, RefImage};
 use crate::scene::{SceneDesc, SceneError};
 use fixshade_core::{Frame, Options, RgbColor};
@@ -57,9 +57,13 @@ pub fn render_frame(
     let frame = Frame::new_sorted(&s, options, w, h, &mut buf.vertices, &mut buf.order)
         .map_err(|e| SceneError(format!("frame: {e}")))?;
     let threads = threads.clamp(1, h);
+    // The bench times 32-bit depth, the default.
+    let DepthBuffer::Bits32(depth) = &mut buf.depth else {
+        return Err(SceneError("bench: 32-bit depth buffers only".into()));
+    };
     if threads == 1 {
         return frame
-            .render(&mut buf.colors, &mut buf.depth)
+            .render(&mut buf.colors, depth)
             .map_err(|e| SceneError(format!("render: {e}")));
     }
     let rows = h.div_ceil(threads);
@@ -68,7 +72,7 @@ pub fn render_frame(
         let jobs: Vec<_> = buf
             .colors
             .chunks_mut(rows * w)
-            .zip(buf.depth.chunks_mut(rows * w))
+            .zip(depth.chunks_mut(rows * w))
             .enumerate()
             .map(|(k, (c, d))| {
                 sc.spawn(move || {
@@ -92,7 +96,7 @@ fn core_to_image(scene: &CoreScene, buf: &CoreBuffers) -> RefImage {
         width: scene.width,
         height: scene.height,
         rgb: buf.colors.iter().map(|c| [c.r(), c.g(), c.b()]).collect(),
-        covered: buf.depth.iter().map(|&d| d > 0).collect(),
+        covered: buf.depth.covered(),
     }
 }
 

@@ -280,12 +280,49 @@ fn scale_to(v: [f64; 3], target: f64) -> [f64; 3] {
     v.map(|c| c * (target / m))
 }
 
+/// A depth buffer in one of the core's two formats (see `fixshade_core::Depth`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DepthBuffer {
+    /// 32-bit keys (float-like, any depth range).
+    Bits32(Vec<u32>),
+    /// 16-bit keys (linear over the scene's depth range, half the RAM).
+    Bits16(Vec<u16>),
+}
+
+impl DepthBuffer {
+    /// A buffer of `n` empty entries of `bits` (16 or 32) bits each.
+    pub fn new(bits: DepthBits, n: usize) -> DepthBuffer {
+        match bits {
+            DepthBits::Bits32 => DepthBuffer::Bits32(vec![0; n]),
+            DepthBits::Bits16 => DepthBuffer::Bits16(vec![0; n]),
+        }
+    }
+
+    /// Whether each pixel was drawn (its entry is not empty).
+    pub fn covered(&self) -> Vec<bool> {
+        match self {
+            DepthBuffer::Bits32(d) => d.iter().map(|&d| d > 0).collect(),
+            DepthBuffer::Bits16(d) => d.iter().map(|&d| d > 0).collect(),
+        }
+    }
+}
+
+/// The depth buffer's entry size.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DepthBits {
+    /// `u32` entries (the default).
+    #[default]
+    Bits32,
+    /// `u16` entries.
+    Bits16,
+}
+
 /// Reusable buffers for rendering one scene through the core.
 pub struct CoreBuffers {
     /// Colours, row-major.
     pub colors: Vec<Rgb888>,
     /// Depth (0 where nothing was drawn).
-    pub depth: Vec<u32>,
+    pub depth: DepthBuffer,
     /// Per-vertex scratch.
     pub vertices: Vec<ProjectedVertex>,
     /// Triangle order scratch (front to back).
@@ -293,12 +330,17 @@ pub struct CoreBuffers {
 }
 
 impl CoreBuffers {
-    /// Buffers for `scene`.
+    /// Buffers for `scene`, with a 32-bit depth buffer.
     pub fn new(scene: &CoreScene) -> CoreBuffers {
+        CoreBuffers::with_depth(scene, DepthBits::Bits32)
+    }
+
+    /// Buffers for `scene`, with a depth buffer of `bits`.
+    pub fn with_depth(scene: &CoreScene, bits: DepthBits) -> CoreBuffers {
         let n = scene.width * scene.height;
         CoreBuffers {
             colors: vec![Rgb888::new(0, 0, 0); n],
-            depth: vec![0; n],
+            depth: DepthBuffer::new(bits, n),
             vertices: vec![ProjectedVertex::default(); scene.positions.len()],
             order: vec![0; scene.triangles.len()],
         }
@@ -321,7 +363,9 @@ pub fn render_core(
         &mut buf.order,
     )
     .map_err(|e| SceneError(format!("frame: {e}")))?;
-    frame
-        .render(&mut buf.colors, &mut buf.depth)
-        .map_err(|e| SceneError(format!("render: {e}")))
+    match &mut buf.depth {
+        DepthBuffer::Bits32(d) => frame.render(&mut buf.colors, d),
+        DepthBuffer::Bits16(d) => frame.render(&mut buf.colors, d),
+    }
+    .map_err(|e| SceneError(format!("render: {e}")))
 }

@@ -15,7 +15,7 @@ pub mod output;
 pub mod reference;
 pub mod scene;
 
-pub use convert::{render_core, CoreBuffers, CoreScene};
+pub use convert::{render_core, CoreBuffers, CoreScene, DepthBits, DepthBuffer};
 pub use reference::{render_reference, RefImage};
 pub use scene::LightDesc;
 pub use scene::{SceneDesc, SceneError};
@@ -31,14 +31,23 @@ use fixshade_core::Options;
 /// assert!(img.covered.iter().any(|&c| c));
 /// ```
 pub fn core_image(desc: &SceneDesc, options: Options) -> Result<RefImage, SceneError> {
+    core_image_with_depth(desc, options, DepthBits::Bits32)
+}
+
+/// [`core_image`] through a depth buffer of `bits`.
+pub fn core_image_with_depth(
+    desc: &SceneDesc,
+    options: Options,
+    bits: DepthBits,
+) -> Result<RefImage, SceneError> {
     let scene = CoreScene::from_desc(desc)?;
-    let mut buf = CoreBuffers::new(&scene);
+    let mut buf = CoreBuffers::with_depth(&scene, bits);
     render_core(&scene, options, &mut buf)?;
     Ok(RefImage {
         width: scene.width,
         height: scene.height,
         rgb: buf.colors.iter().map(|c| output::rgb(*c)).collect(),
-        covered: buf.depth.iter().map(|&d| d > 0).collect(),
+        covered: buf.depth.covered(),
     })
 }
 

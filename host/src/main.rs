@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use fixshade::compare::{compare, heat_map, ErrorStats};
 use fixshade::load::{default_scene, load_scene, scene_name};
 use fixshade::output::{save_png, sheet, to_image};
-use fixshade::{core_image, reference_image, SceneDesc, SceneError};
+use fixshade::{core_image_with_depth, reference_image, DepthBits, SceneDesc, SceneError};
 use fixshade_core::{Components, Culling, Options, Precision, Shading};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -40,6 +40,18 @@ struct RenderOpts {
     /// Skip back faces.
     #[arg(long)]
     cull: bool,
+    /// Bits of a depth buffer entry: 32 (float-like keys) or 16 (linear over the scene's
+    /// depth range, half the RAM).
+    #[arg(long, value_parser = depth_bits, default_value = "32")]
+    depth_bits: DepthBits,
+}
+
+fn depth_bits(s: &str) -> Result<DepthBits, String> {
+    match s {
+        "32" => Ok(DepthBits::Bits32),
+        "16" => Ok(DepthBits::Bits16),
+        _ => Err(format!("'{s}': a depth buffer entry is 16 or 32 bits")),
+    }
 }
 
 #[derive(Subcommand)]
@@ -119,7 +131,7 @@ enum Command {
         precision: String,
         /// Rows per band the firmware draws: vertices are numbered by first use band by band,
         /// for its vertex cache (any band height still renders the same image).
-        #[arg(long, default_value_t = 8)]
+        #[arg(long, default_value_t = 11)]
         band: usize,
     },
     /// What a scene needs: counts, bounds, fixed-point scaling, flash and RAM.
@@ -133,7 +145,7 @@ enum Command {
         #[arg(long)]
         height: Option<usize>,
         /// Rows per band for the band figures.
-        #[arg(long, default_value_t = 8)]
+        #[arg(long, default_value_t = 11)]
         band: usize,
     },
     /// Compare the core's image with the f32 reference's, per shader and light component.
@@ -155,6 +167,9 @@ enum Command {
         /// Write an error heat map PNG.
         #[arg(long, value_name = "OUT.png")]
         diff: Option<PathBuf>,
+        /// Bits of the core's depth buffer entries: 32 or 16.
+        #[arg(long, value_parser = depth_bits, default_value = "32")]
+        depth_bits: DepthBits,
     },
 }
 
@@ -269,7 +284,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 if reference {
                     reference_image(&desc, o)
                 } else {
-                    core_image(&desc, o)
+                    core_image_with_depth(&desc, o, opts.depth_bits)
                 }
             };
             if let Some(dir) = figures {
@@ -368,6 +383,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     shader,
                     light: light.clone(),
                     cull,
+                    depth_bits: DepthBits::Bits32,
                 })?;
                 println!(
                     "| {} | ms/frame | ns per {} |",
@@ -389,6 +405,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 shader,
                 light: light.clone(),
                 cull,
+                depth_bits: DepthBits::Bits32,
             })?;
             let name = scene_name(scene.as_ref());
             let configs: Vec<(&str, Precision, &str, Shading)> = if precision == "all" {
@@ -480,6 +497,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             cull,
             json,
             diff,
+            depth_bits,
         } => {
             let desc = load(scene.as_ref())?;
             let shadings: Vec<(&str, Shading)> = match shader {
@@ -508,7 +526,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                         },
                         precision: Precision::Default,
                     };
-                    let core = core_image(&desc, o)?;
+                    let core = core_image_with_depth(&desc, o, depth_bits)?;
                     let reference = reference_image(&desc, o)?;
                     let stats = compare(&core, &reference);
                     if let Some(path) = &diff {

@@ -482,6 +482,38 @@ fn other_bad_invocations() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
+    // A depth entry is 16 or 32 bits.
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args(["compare", "--depth-bits", "24"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("16 or 32 bits"));
+}
+
+/// `compare --depth-bits 16` renders the built-in scene through a 16-bit depth buffer within
+/// tolerance, and `render --depth-bits 16` writes its image.
+#[test]
+fn sixteen_bit_depth_from_the_command_line() {
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args(["compare", "--light", "all", "--depth-bits", "16"])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{out}");
+    assert_eq!(out.matches("within tolerance").count(), 2, "{out}");
+    let png = dir("depth16").join("d16.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args([
+            "render".as_ref(),
+            "--depth-bits".as_ref(),
+            "16".as_ref(),
+            "-o".as_ref(),
+            png.as_os_str(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success() && png.exists());
 }
 
 #[test]

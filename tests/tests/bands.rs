@@ -5,11 +5,11 @@ use embedded_graphics_core::draw_target::DrawTarget;
 use embedded_graphics_core::geometry::{OriginDimensions, Size};
 use embedded_graphics_core::pixelcolor::{PixelColor, Rgb565, Rgb888};
 use embedded_graphics_core::Pixel;
-use fixshade_core::{draw_band, BakedRows, Frame, ProjectedVertex, VertexSlot};
+use fixshade_core::{draw_band, BakedRows, Depth, Frame, ProjectedVertex, VertexSlot};
 use fixshade_tests::*;
 use std::convert::Infallible;
 
-fn bands_match<C: PixelColor + From<Rgb888> + std::fmt::Debug>(
+fn bands_match<C: PixelColor + From<Rgb888> + std::fmt::Debug, D: Depth + Default>(
     scene: &fixshade::SceneDesc,
     black: C,
 ) {
@@ -27,11 +27,11 @@ fn bands_match<C: PixelColor + From<Rgb888> + std::fmt::Debug>(
         )
         .unwrap();
         let mut full = vec![black; w * h];
-        let mut full_depth = vec![0u32; w * h];
+        let mut full_depth = vec![D::default(); w * h];
         frame.render(&mut full, &mut full_depth).unwrap();
-        for k in [1usize, 2, 7, 16, 100, h] {
+        for k in [1usize, 2, 7, 11, 16, 100, h] {
             let mut band = vec![black; w * k];
-            let mut depth = vec![0u32; w * k];
+            let mut depth = vec![D::default(); w * k];
             let mut y = 0;
             while y < h {
                 let end = (y + k).min(h);
@@ -57,8 +57,9 @@ fn bands_match<C: PixelColor + From<Rgb888> + std::fmt::Debug>(
 fn every_band_height_gives_the_full_frame_builtin_scene() {
     let mut scene = fixshade::load::default_scene().unwrap();
     scene.image = [160, 120];
-    bands_match(&scene, Rgb888::new(0, 0, 0));
-    bands_match(&scene, Rgb565::new(0, 0, 0));
+    bands_match::<_, u32>(&scene, Rgb888::new(0, 0, 0));
+    bands_match::<_, u32>(&scene, Rgb565::new(0, 0, 0));
+    bands_match::<_, u16>(&scene, Rgb565::new(0, 0, 0));
 }
 
 #[test]
@@ -67,7 +68,8 @@ fn every_band_height_gives_the_full_frame_course_scene() {
         return;
     };
     scene.image = [240, 240];
-    bands_match(&scene, Rgb565::new(0, 0, 0));
+    bands_match::<_, u32>(&scene, Rgb565::new(0, 0, 0));
+    bands_match::<_, u16>(&scene, Rgb565::new(0, 0, 0));
 }
 
 /// A display that takes pixels through `fill_contiguous` (the default implementation calls
@@ -151,14 +153,14 @@ fn cached_frame<'a>(
 
 /// The whole image of `frame` (`w x h`) rendered in bands of `band` rows (the last one shorter)
 /// through `cache`, stitched together: colours and depth.
-fn render_in_bands(
+fn render_in_bands<D: Depth + Default>(
     frame: &Frame<'_, u32>,
     (w, h): (usize, usize),
     band: usize,
     cache: &mut [VertexSlot],
-) -> (Vec<Rgb565>, Vec<u32>) {
+) -> (Vec<Rgb565>, Vec<D>) {
     let mut c = vec![Rgb565::new(0, 0, 0); w * band];
-    let mut d = vec![0u32; w * band];
+    let mut d = vec![D::default(); w * band];
     let (mut colors, mut depth) = (Vec::with_capacity(w * h), Vec::with_capacity(w * h));
     for y in (0..h).step_by(band) {
         let end = (y + band).min(h);
@@ -217,10 +219,21 @@ fn streaming_frames_match_cached_frames() {
             };
             middle(&mut cache);
             for (band, slots) in [(1usize, 0usize), (1, 32), (8, 0), (8, 1), (8, 5), (37, 64)] {
-                let (c, d) = render_in_bands(&streaming, (w, h), band, &mut cache[..slots]);
+                let (c, d) = render_in_bands::<u32>(&streaming, (w, h), band, &mut cache[..slots]);
                 assert!(
                     c == full && d == depth,
                     "{shading:?} band {band} cache {slots}"
+                );
+            }
+            // 16-bit depth: streamed bands give the cached frame's 16-bit image.
+            let mut full16 = vec![Rgb565::new(0, 0, 0); w * h];
+            let mut depth16 = vec![0u16; w * h];
+            cached.render(&mut full16, &mut depth16).unwrap();
+            for (band, slots) in [(1usize, 16usize), (11, 64)] {
+                let (c, d) = render_in_bands::<u16>(&streaming, (w, h), band, &mut cache[..slots]);
+                assert!(
+                    c == full16 && d == depth16,
+                    "{shading:?} 16-bit depth, band {band} cache {slots}"
                 );
             }
             middle(&mut cache);
@@ -269,7 +282,7 @@ fn streaming_frames_clip_like_cached_frames() {
         let streaming = Frame::new_streaming(&s, o, w, h, &mut rows).unwrap();
         let mut cache = vec![VertexSlot::EMPTY; 64];
         for (band, slots) in [(1usize, 64usize), (7, 8), (7, 64), (64, 1)] {
-            let (c, _) = render_in_bands(&streaming, (w, h), band, &mut cache[..slots]);
+            let (c, _) = render_in_bands::<u32>(&streaming, (w, h), band, &mut cache[..slots]);
             assert!(c == full, "{shading:?} band {band} cache {slots}");
         }
     }
@@ -305,7 +318,8 @@ fn baked_rows_match_and_stale_rows_are_refused() {
         assert!(std::ptr::eq(checked.scene(), &s));
         let baked = Frame::new_streaming_baked(&checked, o).unwrap();
         // No vertex cache: `render_band`.
-        let image = |f: &Frame<'_, u32>, band: usize| render_in_bands(f, (w, h), band, &mut []).0;
+        let image =
+            |f: &Frame<'_, u32>, band: usize| render_in_bands::<u32>(f, (w, h), band, &mut []).0;
         for band in [1, 3, 7, 8, 64] {
             assert!(
                 image(&baked, band) == image(&streaming, band),

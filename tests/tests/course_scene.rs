@@ -44,3 +44,18 @@ fn every_precision_configuration_renders_the_course_scene_within_tolerance() {
         }
     }
 }
+
+/// A 16-bit depth buffer (the microbit's): the course scene within tolerance for both shaders.
+#[test]
+fn course_scene_with_sixteen_bit_depth_within_tolerance() {
+    let Some(scene) = course_scene() else { return };
+    for shading in SHADERS {
+        let o = opts(shading, fixshade_core::Components::ALL);
+        let core = fixshade::core_image_with_depth(&scene, o, fixshade::DepthBits::Bits16).unwrap();
+        let reference = fixshade::reference_image(&scene, o).unwrap();
+        let s = fixshade::compare::compare(&core, &reference);
+        println!("h3 {shading:?} 16-bit depth: {s:?}");
+        assert!(s.within_tolerance(), "{shading:?} 16-bit depth: {s:?}");
+        assert!((80_000..90_000).contains(&s.object_pixels), "{s:?}");
+    }
+}

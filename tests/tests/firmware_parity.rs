@@ -1,6 +1,6 @@
 //! Firmware parity: the course scene, baked, rendered by `tests/firmware` on emulated Cortex-M3
 //! (mps2-an385, full frames at 240x240 and 512x512) and Cortex-M0 (microbit, 16 KiB RAM,
-//! 240x240 in 7-row bands), both shaders, gives exactly the hash the host core gives. Prints
+//! 240x240 in 11-row bands, 16-bit depth), both shaders, gives exactly the hash the host core gives. Prints
 //! one line per configuration with the instructions of one frame (QEMU plugin
 //! `../shared/tools/qemu-insncount`) and the firmware's section sizes.
 //!
@@ -59,11 +59,12 @@ fn fnv(pixels: &[Rgb565]) -> u64 {
 /// for full frames (Cortex-M3), mesh order for streamed bands (Cortex-M0).
 /// The microbit's band height (the firmware's `MAX_BAND`), which the bake numbers vertices
 /// for.
-const M0_BAND: usize = 7;
+const M0_BAND: usize = 11;
 
 /// The host core's hash of the baked scene, drawn in its (baked, front-to-back) mesh order as
 /// every firmware configuration draws it.
-fn host_hash(desc: &fixshade::SceneDesc, shading: Shading) -> u64 {
+/// With `depth16`, through a 16-bit depth buffer, as the microbit's bands are.
+fn host_hash(desc: &fixshade::SceneDesc, shading: Shading, depth16: bool) -> u64 {
     // The scene as `bake` writes it.
     let core = fixshade::bake::baked_scene(desc, M0_BAND).unwrap();
     let s = core.scene().unwrap();
@@ -76,8 +77,12 @@ fn host_hash(desc: &fixshade::SceneDesc, shading: Shading) -> u64 {
     let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
     let frame = Frame::new(&s, o, core.width, core.height, &mut scratch).unwrap();
     let mut colors = vec![Rgb565::new(0, 0, 0); core.width * core.height];
-    let mut depth = vec![0u32; core.width * core.height];
-    frame.render(&mut colors, &mut depth).unwrap();
+    let n = core.width * core.height;
+    if depth16 {
+        frame.render(&mut colors, &mut vec![0u16; n]).unwrap();
+    } else {
+        frame.render(&mut colors, &mut vec![0u32; n]).unwrap();
+    }
     fnv(&colors)
 }
 
@@ -174,8 +179,8 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         ("cortex-m3", "gouraud", 240, "full"),
         ("cortex-m3", "phong", 512, "full"),
         ("cortex-m3", "gouraud", 512, "full"),
-        ("cortex-m0", "phong", 240, "band:7"),
-        ("cortex-m0", "gouraud", 240, "band:7"),
+        ("cortex-m0", "phong", 240, "band:11"),
+        ("cortex-m0", "gouraud", 240, "band:11"),
     ];
     let mut failures = Vec::new();
     for (cpu, shader, size, mode) in configs {
@@ -304,7 +309,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         } else {
             Shading::Gouraud
         };
-        let want = host_hash(&d, shading);
+        let want = host_hash(&d, shading, m0);
         if want != hash {
             failures.push(format!(
                 "{cpu} {shader} {size}x{size} {mode}: firmware {hash:016x}, host {want:016x}"

@@ -1,7 +1,9 @@
 //! Hard numerical cases, each with its expected outcome: an image within tolerance of the f32
 //! reference (and where it can be stated, the exact pixels), or a clear error.
 
-use fixshade::{core_image, reference_image, LightDesc, SceneDesc};
+use fixshade::{
+    core_image, core_image_with_depth, reference_image, DepthBits, LightDesc, SceneDesc,
+};
 use fixshade_core::{Components, Shading};
 use fixshade_tests::*;
 
@@ -197,13 +199,69 @@ fn parallel_surfaces_close_together_far_from_the_camera() {
         for (q, c) in order {
             add_quad(&mut s, q, c);
         }
-        let img = core_image(&s, opts(Shading::Gouraud, Components::ALL)).unwrap();
+        // Either depth format: 16-bit keys spread over the scene's own depth range (1e-3 here).
+        for bits in [DepthBits::Bits32, DepthBits::Bits16] {
+            let img =
+                core_image_with_depth(&s, opts(Shading::Gouraud, Components::ALL), bits).unwrap();
+            for (p, &c) in img.rgb.iter().zip(&img.covered) {
+                if c {
+                    assert!(
+                        p[0] > 200 && p[2] < 20,
+                        "{bits:?}: far surface showed through: {p:?}"
+                    );
+                }
+            }
+        }
+        both_within("close surfaces", &s);
+    }
+}
+
+/// 16-bit depth keys cut the scene's depth range (in 1/z) into at least 32 768 levels: with the
+/// scene reaching from 1 to 1000 units away, two squares 0.02 apart at 20 units (5e-5 in 1/z,
+/// 1.6 to 3.3 levels) still resolve in either drawing order, and the image matches the 32-bit
+/// one.
+#[test]
+fn sixteen_bit_depth_resolves_surfaces_a_few_levels_apart() {
+    for near_first in [false, true] {
+        let mut s = empty_scene([48, 48]);
+        s.eye = [0.0, 0.0, 20.0];
+        s.focal = 20.0;
+        s.sensor = [12.0, 12.0];
+        s.lights[0].position = [0.0, 0.0, 40.0];
+        let sq = |z: f64, r: f64| [[-r, -r, z], [r, -r, z], [r, r, z], [-r, r, z]];
+        let (far, near) = (
+            (sq(0.0, 4.0), [0.0, 0.0, 1.0]),
+            (sq(0.02, 4.0), [1.0, 0.0, 0.0]),
+        );
+        let order = if near_first { [near, far] } else { [far, near] };
+        for (q, c) in order {
+            add_quad(&mut s, q, c);
+        }
+        // Far off-screen geometry stretches the depth range to [1, 1000].
+        add_triangle(
+            &mut s,
+            [
+                [500.0, 0.0, -980.0],
+                [501.0, 0.0, -980.0],
+                [500.0, 1.0, -980.0],
+            ],
+            [1.0; 3],
+        );
+        add_triangle(
+            &mut s,
+            [[0.0, 30.0, 19.0], [1.0, 30.0, 19.0], [0.0, 31.0, 19.0]],
+            [1.0; 3],
+        );
+        let o = opts(Shading::Gouraud, Components::ALL);
+        let img = core_image_with_depth(&s, o, DepthBits::Bits16).unwrap();
+        assert!(img.covered.iter().any(|&c| c));
         for (p, &c) in img.rgb.iter().zip(&img.covered) {
             if c {
                 assert!(p[0] > 200 && p[2] < 20, "far surface showed through: {p:?}");
             }
         }
-        both_within("close surfaces", &s);
+        let wide = core_image(&s, o).unwrap();
+        assert!(img.rgb == wide.rgb, "16-bit depth differs from 32-bit");
     }
 }
 

@@ -175,15 +175,19 @@ mod store {
     pub static DEPTH: Mutex<RefCell<[u32; W * H]>> = Mutex::new(RefCell::new([0; W * H]));
 }
 
-/// Rows of a band on the microbit. 7 rows (colour 3 360 bytes, depth 6 720) and 64 vertex
-/// cache slots (1 536) are what fits its 16 KiB next to the render's own stack on the course
-/// scene, 1 220 bytes to spare (Phong). Measured there, with the cache mapped one way: 7 rows
-/// take 14 % (Phong) and 18 % (Gouraud) fewer instructions than 4 (what fitted with the row
-/// bytes in RAM), 8 rows with 16 slots 2 % more than 7 with 32, and 64 slots 3 % (Phong) and
-/// 7 % (Gouraud) fewer than 32.
-/// A scene that needs clipping takes the out-of-line clipper's 2.8 KB more, so at most 5 rows.
+/// Rows of a band on the microbit, with a 16-bit depth buffer (`BandDepth`). 11 rows (colour
+/// 5 280 bytes, depth 5 280) and 64 vertex cache slots (1 536) are what fits its 16 KiB next to
+/// the render's own stack on the course scene, 640 bytes to spare (Phong). Measured there
+/// (Phong): 11 rows take 8.5 % fewer instructions than 7 rows with 32-bit depth, which is what
+/// fitted before, and 12 rows with 32 slots 5 % more than 11 with 64. The course scene gives
+/// the same pixels with either depth format.
+/// A scene that needs clipping takes the out-of-line clipper's 2.8 KB more, so at most 8 rows.
 #[cfg(feature = "bands")]
-const MAX_BAND: usize = 7;
+const MAX_BAND: usize = 11;
+/// A band's depth entries: 16-bit keys, half the RAM of 32-bit ones (see
+/// `fixshade_core::Depth`).
+#[cfg(feature = "bands")]
+type BandDepth = u16;
 
 // A band mode needs the core's streaming frames (the `bands` feature); a full-frame build
 // leaves their code out.
@@ -262,7 +266,7 @@ fn band_frame(
     const VERTEX_CACHE: usize = 64;
     let k = k.clamp(1, MAX_BAND);
     let mut colors = [Rgb565::new(0, 0, 0); W * MAX_BAND];
-    let mut depth = [0u32; W * MAX_BAND];
+    let mut depth = [0 as BandDepth; W * MAX_BAND];
     // Transformed vertices shared by neighbouring triangles of a band (24 bytes a slot).
     let mut cache = [VertexSlot::EMPTY; VERTEX_CACHE];
     // Pass 0 is counted: one frame, band by band, each band handed on as a display driver
