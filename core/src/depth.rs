@@ -4,7 +4,7 @@
 //! - `u32`: a float-like key of `1/z` (7-bit exponent, 25-bit mantissa, [`depth_key`]): the
 //!   resolution is relative, 2^-25, at every distance, whatever the scene's depth range.
 //! - `u16`: half the RAM. The key is linear in `1/z` across the depth range of the mesh's
-//!   bounding box as the camera sees it ([`DepthRange`], fixed once a frame from the scene),
+//!   bounding box as the camera sees it ([`DepthRange`], the same for every band of a frame),
 //!   cut into up to 65 535 levels, as a 16-bit hardware z-buffer is. Two surfaces closer in
 //!   `1/z` than one level may tie, and the one drawn first keeps the pixel.
 //!
@@ -28,6 +28,12 @@ pub(crate) mod private {
     pub trait Key {
         /// The empty entry (nothing drawn).
         const EMPTY: Self;
+        /// The depth range this format's keys need, for a mesh within `bounds` seen by
+        /// `camera` (found once a band: a format that needs none links no code for it).
+        fn range(
+            camera: &crate::camera::Camera,
+            bounds: [crate::scene::Position; 2],
+        ) -> super::DepthRange;
         /// The key of a pixel with depth accumulator `acc` (the depth plane times 2^24, below
         /// 2^55 and positive at a drawn pixel) on a triangle whose depth plane is
         /// `2^30 2^p / z`, in a frame of depth range `range`. Monotonic in `acc` for each `p`,
@@ -39,6 +45,14 @@ pub(crate) mod private {
 impl private::Key for u32 {
     const EMPTY: u32 = 0;
     #[inline]
+    fn range(_: &Camera, _: [Position; 2]) -> DepthRange {
+        DepthRange {
+            exp: 0,
+            lo: 0,
+            shift: 0,
+        }
+    }
+    #[inline]
     fn key(acc: i64, p: u32, _: &DepthRange) -> u32 {
         depth_key(acc, p)
     }
@@ -46,6 +60,10 @@ impl private::Key for u32 {
 
 impl private::Key for u16 {
     const EMPTY: u16 = 0;
+    #[inline]
+    fn range(camera: &Camera, bounds: [Position; 2]) -> DepthRange {
+        DepthRange::new(camera, bounds)
+    }
     /// `1 + (D - lo) >> shift`, at most 65 535, with `D = d / 2^(p - exp) = 2^(30 + exp) / z`
     /// the pixel's depth plane value `d` on the frame's common scale.
     #[inline]

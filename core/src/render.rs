@@ -81,8 +81,6 @@ pub struct Frame<'a, I: VertexIndex> {
     projection: Projection,
     model: LightModel,
     vertices: Vertices<'a>,
-    /// The depth range of `u16` depth keys.
-    depth_range: DepthRange,
     /// Front-to-back drawing order (see [`Frame::new_sorted`]); empty for mesh order.
     order: &'a [u64],
 }
@@ -190,7 +188,6 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             projection,
             model,
             vertices: Vertices::Cached(&[]),
-            depth_range: DepthRange::new(&scene.camera, scene.mesh.bounds()),
             order: &[],
         })
     }
@@ -323,7 +320,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         let mut target = Target {
             colors,
             depth,
-            range: self.depth_range,
+            range: D::range(&self.scene.camera, self.scene.mesh.bounds()),
             width: w,
             rows: rows.start as Pixel..rows.end as Pixel,
         };
