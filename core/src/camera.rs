@@ -16,8 +16,10 @@ pub struct Camera {
 }
 
 /// The default near-plane distance in grid units: 2^4, that is 2^-24 of the largest coordinate
-/// magnitude of a scene that fills its grid. Depth precision does not depend on it (each
-/// triangle's depth is normalized on its own), so it can be this small.
+/// magnitude of a scene that fills its grid. The precision of 32-bit depth keys does not depend
+/// on it (each triangle's depth is normalized on its own), so it can be this small; 16-bit keys
+/// start their range there when the mesh's bounding box reaches the near plane (see
+/// [`crate::Depth`]).
 pub const DEFAULT_NEAR: i32 = 1 << 4;
 
 impl Camera {

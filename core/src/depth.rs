@@ -1,23 +1,31 @@
-//! The depth test's keys: what a depth buffer entry holds. Larger is nearer and 0 is empty in
-//! both formats, so a pixel passes where its key is greater than the entry.
-//!
-//! - `u32`: a float-like key of `1/z` (7-bit exponent, 25-bit mantissa, [`depth_key`]): the
-//!   resolution is relative, 2^-25, at every distance, whatever the scene's depth range.
-//! - `u16`: half the RAM. The key is linear in `1/z` across the depth range of the mesh's
-//!   bounding box as the camera sees it ([`DepthRange`], the same for every band of a frame),
-//!   cut into up to 65 535 levels, as a 16-bit hardware z-buffer is. Two surfaces closer in
-//!   `1/z` than one level may tie, and the one drawn first keeps the pixel.
-//!
-//! Every split of a frame into bands gives the same keys, so bands stay exact in either format.
-//! The two formats can differ at such ties only.
+//! The depth test's keys: what a depth buffer entry holds (see [`Depth`]).
 
 use crate::camera::Camera;
 use crate::fixmath::{bit_length, div_u64_u32};
 use crate::raster::PLANE_FRACTION;
 use crate::scene::Position;
 
-/// An entry of a depth buffer: `u32` (a float-like key, any depth range) or `u16` (linear in
-/// `1/z` over the scene's depth range, half the RAM). See the crate's conventions.
+/// An entry of a depth buffer: `u32` or `u16`. Larger is nearer and 0 is empty in both
+/// formats; a pixel passes where its key is greater than the entry.
+///
+/// - `u32`: a float-like key of `1/z` (7-bit exponent, 25-bit mantissa): the resolution is
+///   relative, 2^-25, at every distance, whatever the scene's depth range.
+/// - `u16`: half the RAM. The key is linear in `1/z` across the depth range of the mesh's
+///   bounding box ([`crate::Mesh::bounds`]) as the camera sees it, cut into up to 65 535 levels
+///   (at least 32 768), as a 16-bit hardware z-buffer is. Two surfaces closer in `1/z` than one
+///   level may tie, and the one drawn first keeps the pixel. Where the box reaches the near
+///   plane (an eye inside it), the range starts at the near plane, and most levels go to the
+///   depths just beyond it, as with any linear `1/z` buffer.
+///
+/// Every band of a frame finds the same keys, so bands stay exact in either format; the two
+/// formats can differ only at such ties. Sealed: the core's two formats only.
+///
+/// ```
+/// # use fixshade_core::Depth;
+/// fn entries<D: Depth>(_: &[D]) {}
+/// entries(&[0u16; 240 * 11]); // a band of 11 rows of 240 pixels: 5 280 bytes
+/// entries(&[0u32; 240 * 11]); // the same band in 10 560 bytes
+/// ```
 pub trait Depth: Copy + Ord + private::Key {}
 impl Depth for u32 {}
 impl Depth for u16 {}

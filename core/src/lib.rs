@@ -44,13 +44,16 @@
 //! ## Conventions and limits
 //! - Positions are `i32` grid units within ±2^28 ([`MAX_COORD`]); the host chooses the grid so
 //!   the scene fills it (the image does not depend on the scene's uniform scale). Lights are
-//!   `i64` within ±2^60. The near plane is [`Camera::near`] grid units (default 2^12).
+//!   `i64` within ±2^60. The near plane is [`Camera::near`] grid units (default [`DEFAULT_NEAR`], 2^4).
 //! - Geometry beyond a guard band of 2^14 pixels from the image centre is clipped, so screen
 //!   coordinates stay below 2^15 pixels; they carry 12 sub-pixel bits (so a triangle `h` pixels
 //!   thin has its interpolation weights within about 2^-12 / h of the exact ones).
-//! - Depth: each triangle's `1/z` plane is scaled by a power of two of its own; the `u32` depth
-//!   buffer holds a float-like key of `1/z` (7-bit exponent, 25-bit mantissa): larger is nearer,
-//!   0 is empty, and the resolution is relative (2^-25) at every distance.
+//! - Depth: each triangle's `1/z` plane is scaled by a power of two of its own. A depth buffer
+//!   entry ([`Depth`]) is larger for nearer and 0 where empty: a `u32` entry holds a float-like
+//!   key of `1/z` (7-bit exponent, 25-bit mantissa), whose resolution is relative (2^-25) at
+//!   every distance; a `u16` entry, half the RAM, a key linear in `1/z` over the depth range of
+//!   the mesh's bounding box (at least 32 768 levels across it), so surfaces closer than one
+//!   level may tie, and the one drawn first keeps the pixel.
 //! - Phong rebuilds each pixel's point from its view ray and depth; perspective weights keep
 //!   their fraction through the attribute planes.
 //!
