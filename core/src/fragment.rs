@@ -71,8 +71,9 @@ pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale) -> [u8; 3] {
 /// huge next to its distance from the eye or a light.
 ///
 /// At the default precision the direction to the eye is found at the pixel; at the fast ones
-/// it is `span_view`, found once for the span (see [`span_view`]).
-#[inline]
+/// it is `span_view`, found once for the span (see [`span_view`]). Always inlined, as
+/// `Phong::shade` is.
+#[inline(always)]
 pub(crate) fn phong(
     acc: &[i64; 7],
     ray: [i64; 2],

@@ -103,8 +103,9 @@ impl LightModel {
     /// direction `v` to the eye and colour `color` (`U4F12` bits), with `to_light(light)` the unit
     /// direction to each light, made as the sum reaches it (no array of them to fill first). A
     /// zero `n` or a zero direction (a light at the point) gives no diffuse or specular light
-    /// from that light; a zero `v` gives no specular light.
-    #[inline]
+    /// from that light; a zero `v` gives no specular light. Always inlined (one copy per
+    /// caller's `to_light`), as the Phong fragment is.
+    #[inline(always)]
     pub fn intensity_with(
         &self,
         n: [i32; 3],

@@ -939,7 +939,10 @@ impl Fragment<7> for Phong<'_> {
     fn step(&self, ray: &mut [i64; 2]) {
         ray[0] += self.rays.step_x(); // |ray| stays below 2^48 within the guard band
     }
-    #[inline]
+    // Always inlined into the span loop: a host that links both depth formats has two copies
+    // of the loop, and LLVM would otherwise call one shared copy per pixel (host Phong 13 %
+    // more instructions).
+    #[inline(always)]
     fn shade(&self, acc: &[i64; 7], ray: &[i64; 2], scale: Scale) -> [u8; 3] {
         fragment::phong(
             acc,
