@@ -300,8 +300,9 @@ pub mod fuzzing {
             let mut d = vec![0u32; n];
             let _ = frame.render_band(y0..y1, &mut c, &mut d);
         } else {
+            // RGB565 with 16-bit depth, as on a microcontroller.
             let mut c = vec![Rgb565::new(0, 0, 0); n];
-            let mut d = vec![0u32; n];
+            let mut d = vec![0u16; n];
             let _ = frame.render_band(y0..y1, &mut c, &mut d);
         }
         let mut hits = vec![0u8; n];
@@ -318,6 +319,16 @@ pub mod fuzzing {
             let band = streaming.render_band_with_cache(y0..y1, &mut cs, &mut ds, &mut cache);
             assert_eq!(full.is_ok(), band.is_ok(), "{full:?} {band:?}");
             assert!(c == cs && d == ds, "the streaming frame's pixels differ");
+            // The same with 16-bit depth.
+            let (mut c16, mut d16) = (c.clone(), vec![0u16; n]);
+            let (mut cs16, mut ds16) = (c.clone(), d16.clone());
+            let full16 = frame.render_band(y0..y1, &mut c16, &mut d16);
+            let band16 = streaming.render_band_with_cache(y0..y1, &mut cs16, &mut ds16, &mut cache);
+            assert_eq!(full16.is_ok(), band16.is_ok(), "{full16:?} {band16:?}");
+            assert!(
+                c16 == cs16 && d16 == ds16,
+                "16-bit depth: the streaming frame's pixels differ"
+            );
             // And from baked row and top bytes, whose walk skips on the top bytes.
             let (mut baked_rows, mut tops) = (vec![0u8; scratch_len], vec![0u8; nt]);
             if Frame::row_groups(&scene, w, h, &mut baked_rows, &mut tops).is_ok() {

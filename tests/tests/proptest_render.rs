@@ -162,6 +162,11 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     };
     let _ = core_scene;
     let a = fixshade::core_image(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
+    // 16-bit depth keys: no panic nor overflow, and the same pixels covered (which surface
+    // wins a pixel may differ where two lie within one of its levels).
+    let a16 = fixshade::core_image_with_depth(scene, options, fixshade::DepthBits::Bits16)
+        .map_err(|e| TestCaseError::fail(e.0))?;
+    prop_assert!(a16.covered == a.covered, "16-bit depth covers other pixels");
     let (b, gaps) =
         fixshade::reference_image_gaps(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
     let (mut both, mut one) = (0usize, 0usize);
