@@ -12,8 +12,9 @@ use crate::scene::Position;
 ///   relative, 2^-25, at every distance, whatever the scene's depth range.
 /// - `u16`: half the RAM. The key is linear in `1/z` across the depth range of the mesh's
 ///   bounding box ([`crate::Mesh::bounds`]) as the camera sees it, cut into up to 65 535 levels
-///   (at least 32 768), as a 16-bit hardware z-buffer is. Two surfaces closer in `1/z` than one
-///   level may tie, and the one drawn first keeps the pixel. Where the box reaches the near
+///   as a 16-bit hardware z-buffer is: at least 32 768, or, for a range less than 2^-15 of its
+///   distance deep, one level for each value of the depth plane there. Two surfaces closer in
+///   `1/z` than one level may tie, and the one drawn first keeps the pixel. Where the box reaches the near
 ///   plane (an eye inside it), the range starts at the near plane, and most levels go to the
 ///   depths just beyond it, as with any linear `1/z` buffer.
 ///

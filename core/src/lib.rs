@@ -52,8 +52,9 @@
 //!   entry ([`Depth`]) is larger for nearer and 0 where empty: a `u32` entry holds a float-like
 //!   key of `1/z` (7-bit exponent, 25-bit mantissa), whose resolution is relative (2^-25) at
 //!   every distance; a `u16` entry, half the RAM, a key linear in `1/z` over the depth range of
-//!   the mesh's bounding box (at least 32 768 levels across it), so surfaces closer than one
-//!   level may tie, and the one drawn first keeps the pixel.
+//!   the mesh's bounding box (at least 32 768 levels across a range deeper than 2^-15 of its
+//!   distance), so surfaces closer than one level may tie, and the one drawn first keeps the
+//!   pixel.
 //! - Phong rebuilds each pixel's point from its view ray and depth; perspective weights keep
 //!   their fraction through the attribute planes.
 //!
