@@ -6,10 +6,10 @@
 //! timed loop, so `--frames 3` minus `--frames 1` counts exactly two frames of work.
 
 use crate::compare::{compare, ErrorStats};
-use crate::convert::{CoreBuffers, CoreScene, DepthBuffer};
+use crate::convert::{CoreBuffers, CoreScene, DepthBits, DepthBuffer};
 use crate::reference::{render_reference, RefImage};
 use crate::scene::{SceneDesc, SceneError};
-use fixshade_core::{Frame, Options, RgbColor};
+use fixshade_core::{Depth, Frame, Options, Rgb888, RgbColor};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -24,6 +24,8 @@ pub struct BenchConfig {
     pub frames: usize,
     /// Threads (horizontal bands of one frame); 1 renders on the calling thread.
     pub threads: usize,
+    /// The core's depth buffer entries.
+    pub depth_bits: DepthBits,
 }
 
 /// The figures of one run.
@@ -57,20 +59,28 @@ pub fn render_frame(
     let frame = Frame::new_sorted(&s, options, w, h, &mut buf.vertices, &mut buf.order)
         .map_err(|e| SceneError(format!("frame: {e}")))?;
     let threads = threads.clamp(1, h);
-    // The bench times 32-bit depth, the default.
-    let DepthBuffer::Bits32(depth) = &mut buf.depth else {
-        return Err(SceneError("bench: 32-bit depth buffers only".into()));
-    };
+    match &mut buf.depth {
+        DepthBuffer::Bits32(d) => render_bands(&frame, &mut buf.colors, d, w, threads),
+        DepthBuffer::Bits16(d) => render_bands(&frame, &mut buf.colors, d, w, threads),
+    }
+}
+
+/// `frame` into `colors` and `depth` (rows of `w` pixels) in `threads` bands, one a thread.
+fn render_bands<D: Depth + Send>(
+    frame: &Frame<'_, u32>,
+    colors: &mut [Rgb888],
+    depth: &mut [D],
+    w: usize,
+    threads: usize,
+) -> Result<(), SceneError> {
     if threads == 1 {
         return frame
-            .render(&mut buf.colors, depth)
+            .render(colors, depth)
             .map_err(|e| SceneError(format!("render: {e}")));
     }
-    let rows = h.div_ceil(threads);
-    let frame = &frame;
+    let rows = frame.height().div_ceil(threads);
     std::thread::scope(|sc| {
-        let jobs: Vec<_> = buf
-            .colors
+        let jobs: Vec<_> = colors
             .chunks_mut(rows * w)
             .zip(depth.chunks_mut(rows * w))
             .enumerate()
@@ -104,7 +114,7 @@ fn core_to_image(scene: &CoreScene, buf: &CoreBuffers) -> RefImage {
 pub fn bench(desc: &SceneDesc, cfg: BenchConfig) -> Result<BenchResult, SceneError> {
     let scene = CoreScene::from_desc(desc)?;
     let near = scene.near_in_scene_units();
-    let mut buf = CoreBuffers::new(&scene);
+    let mut buf = CoreBuffers::with_depth(&scene, cfg.depth_bits);
     let frames = cfg.frames.max(1);
     let mut times = Vec::with_capacity(frames);
     let mut last_ref = None;
@@ -323,6 +333,7 @@ pub fn growth(
         reference: false,
         frames,
         threads: 1,
+        depth_bits: DepthBits::Bits32,
     };
     if what == "triangles" {
         for n in [1_000usize, 10_000, 100_000, 1_000_000] {

@@ -112,6 +112,9 @@ enum Command {
         /// Image height (default: the scene's).
         #[arg(long)]
         height: Option<usize>,
+        /// Bits of the core's depth buffer entries: 32 or 16.
+        #[arg(long, value_parser = depth_bits, default_value = "32")]
+        depth_bits: DepthBits,
     },
     /// Write a scene as a no_std Rust module of core-typed static data, for firmware.
     Bake {
@@ -364,6 +367,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             growth,
             width,
             height,
+            depth_bits,
         } => {
             if frames == 0 || threads == 0 {
                 return Err(SceneError(
@@ -446,6 +450,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                         reference,
                         frames,
                         threads,
+                        depth_bits,
                     },
                 )?;
                 if let Some(b) = &bar {
@@ -470,9 +475,10 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             for p in &points {
                 let r = &p.result;
                 println!(
-                    "{name} {} {light} precision {} ({who}, {threads} thread{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
+                    "{name} {} {light} precision {} ({who}, {threads} thread{}{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
                     p.shader, p.precision,
                     if threads == 1 { "" } else { "s" },
+                    if depth_bits == DepthBits::Bits16 && !reference { ", 16-bit depth" } else { "" },
                     r.ms_median, r.ms_min, r.ms_max,
                     r.pixels_per_second / 1e6,
                     r.error.mean, r.error.p99, r.error.max, r.error.off16, r.error.object_pixels,

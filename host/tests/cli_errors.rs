@@ -492,7 +492,7 @@ fn other_bad_invocations() {
 }
 
 /// `compare --depth-bits 16` renders the built-in scene through a 16-bit depth buffer within
-/// tolerance, and `render --depth-bits 16` writes its image.
+/// tolerance, `render --depth-bits 16` writes its image, and `bench --depth-bits 16` times it.
 #[test]
 fn sixteen_bit_depth_from_the_command_line() {
     let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
@@ -514,6 +514,12 @@ fn sixteen_bit_depth_from_the_command_line() {
         .output()
         .unwrap();
     assert!(o.status.success() && png.exists());
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args(["bench", "--frames", "1", "--depth-bits", "16"])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && out.contains("16-bit depth"), "{out}");
 }
 
 #[test]

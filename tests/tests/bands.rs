@@ -382,16 +382,21 @@ fn threaded_frames_are_bit_identical() {
     let mut scene = fixshade::load::default_scene().unwrap();
     scene.image = [200, 150];
     let core = fixshade::CoreScene::from_desc(&scene).unwrap();
-    for shading in SHADERS {
+    for (shading, bits) in SHADERS.into_iter().flat_map(|s| {
+        [
+            (s, fixshade::DepthBits::Bits32),
+            (s, fixshade::DepthBits::Bits16),
+        ]
+    }) {
         let o = opts(shading, fixshade_core::Components::ALL);
-        let mut one = fixshade::CoreBuffers::new(&core);
+        let mut one = fixshade::CoreBuffers::with_depth(&core, bits);
         fixshade::bench::render_frame(&core, o, &mut one, 1).unwrap();
         for threads in [2, 3, 7, 150, 1000] {
-            let mut many = fixshade::CoreBuffers::new(&core);
+            let mut many = fixshade::CoreBuffers::with_depth(&core, bits);
             fixshade::bench::render_frame(&core, o, &mut many, threads).unwrap();
             assert!(
                 many.colors == one.colors && many.depth == one.depth,
-                "{threads} threads"
+                "{bits:?}: {threads} threads"
             );
         }
     }
