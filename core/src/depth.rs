@@ -14,9 +14,9 @@ use crate::scene::Position;
 ///   bounding box ([`crate::Mesh::bounds`]) as the camera sees it, cut into up to 65 535 levels
 ///   as a 16-bit hardware z-buffer is: at least 32 768, or, for a range less than 2^-15 of its
 ///   distance deep, one level for each value of the depth plane there. Two surfaces closer in
-///   `1/z` than one level may tie, and the one drawn first keeps the pixel. Where the box reaches the near
-///   plane (an eye inside it), the range starts at the near plane, and most levels go to the
-///   depths just beyond it, as with any linear `1/z` buffer.
+///   `1/z` than one level may tie, and the one drawn first keeps the pixel. Where the box
+///   reaches the near plane (an eye inside it), the range starts at the near plane, and most
+///   levels go to the depths just beyond it, as with any linear `1/z` buffer.
 ///
 /// Every band of a frame finds the same keys, so bands stay exact in either format; the two
 /// formats can differ only at such ties. Sealed: the core's two formats only.
@@ -134,9 +134,10 @@ impl DepthRange {
         // near >= 1, and every depth below 2^30 + 1.
         let z_lo = (z_min - 1).max(camera.near() as i64).max(1);
         let z_hi = z_max.max(z_lo) + 1;
-        let exp = bit_length(z_lo as u64) - 1; // 2^exp <= z_lo, exp <= 30
-                                               // 2^(30 + exp) < 2^61; both depths below 2^31 fit the divisor. lo < hi <= 2^30
-                                               // (z_hi > z_lo >= 2^exp).
+        // 2^exp <= z_lo, exp <= 30.
+        let exp = bit_length(z_lo as u64) - 1;
+        // 2^(30 + exp) < 2^61; both depths below 2^31 fit the divisor. lo < hi <= 2^30
+        // (z_hi > z_lo >= 2^exp).
         let lo = div_u64_u32(1 << (30 + exp), z_hi as u32) as u32;
         let hi = div_u64_u32(1 << (30 + exp), z_lo as u32) as u32;
         let shift = bit_length((hi - lo) as u64).saturating_sub(16);

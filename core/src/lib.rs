@@ -44,7 +44,8 @@
 //! ## Conventions and limits
 //! - Positions are `i32` grid units within ±2^28 ([`MAX_COORD`]); the host chooses the grid so
 //!   the scene fills it (the image does not depend on the scene's uniform scale). Lights are
-//!   `i64` within ±2^60. The near plane is [`Camera::near`] grid units (default [`DEFAULT_NEAR`], 2^4).
+//!   `i64` within ±2^60. The near plane is [`Camera::near`] grid units (default
+//!   [`DEFAULT_NEAR`], 2^4).
 //! - Geometry beyond a guard band of 2^14 pixels from the image centre is clipped, so screen
 //!   coordinates stay below 2^15 pixels; they carry 12 sub-pixel bits (so a triangle `h` pixels
 //!   thin has its interpolation weights within about 2^-12 / h of the exact ones).

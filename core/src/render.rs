@@ -749,11 +749,12 @@ trait Sink<const N: usize> {
     /// key up to it can pass there and the triangle can be skipped.
     ///
     /// `draw` asks this for small unclipped triangles (see [`PixelBox::is_small`]) with `bound`
-    /// the accumulator of `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its corners'
-    /// convex combination (at most `d_max`) up to the planes' error (see `raster::planes`):
-    /// below `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per step from the origin (at most 66
-    /// steps here) plus 2^-12, for any shape (slivers take the exact path), far inside the
-    /// margin. The key is monotonic in the value, so the skip changes no pixel.
+    /// the accumulator of `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its
+    /// corners' convex combination (at most `d_max`) up to the planes' error (see
+    /// `raster::planes`): below `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per step from the
+    /// origin (at most 66 steps here) plus 2^-12, for any shape (slivers take the exact path),
+    /// far inside the margin. Either format's key never decreases as the value grows, so the
+    /// skip changes no pixel.
     fn hidden(&self, _area: &PixelBox, _bound: i64, _exp: u32) -> bool {
         false
     }

@@ -1,7 +1,7 @@
 //! Firmware parity: the course scene, baked, rendered by `tests/firmware` on emulated Cortex-M3
 //! (mps2-an385, full frames at 240x240 and 512x512) and Cortex-M0 (microbit, 16 KiB RAM,
-//! 240x240 in 11-row bands, 16-bit depth), both shaders, gives exactly the hash the host core gives. Prints
-//! one line per configuration with the instructions of one frame (QEMU plugin
+//! 240x240 in 11-row bands, 16-bit depth), both shaders, gives exactly the hash the host core
+//! gives. Prints one line per configuration with the instructions of one frame (QEMU plugin
 //! `../shared/tools/qemu-insncount`) and the firmware's section sizes.
 //!
 //! Runs when `qemu-system-arm`, the thumb targets and the shared scene are present; skips with
