@@ -177,10 +177,11 @@ mod store {
 
 /// Rows of a band on the microbit, with a 16-bit depth buffer (`BandDepth`). 11 rows (colour
 /// 5 280 bytes, depth 5 280) and 64 vertex cache slots (1 536) are what fits its 16 KiB next to
-/// the render's own stack on the course scene, 640 bytes to spare (Phong). Measured there
-/// (Phong): 11 rows take 8.5 % fewer instructions than 7 rows with 32-bit depth, which is what
-/// fitted before, and 12 rows with 32 slots 5 % more than 11 with 64. The course scene gives
-/// the same pixels with either depth format.
+/// the render's own stack on the course scene, 648 bytes to spare (Phong). Measured there
+/// (Phong): 11 rows take 8.7 % fewer instructions than 7 rows with 32-bit depth, which is what
+/// fitted before, 12 rows with 32 slots 5 % more than 11 with 64, and 10 rows with 128 slots
+/// 0.4 % fewer, with 72 bytes left (too few for a stack). The course scene gives the same
+/// pixels with either depth format.
 /// A scene that needs clipping takes the out-of-line clipper's 2.8 KB more, so at most 8 rows.
 #[cfg(feature = "bands")]
 const MAX_BAND: usize = 11;
