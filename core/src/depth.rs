@@ -16,7 +16,11 @@ use crate::scene::Position;
 ///   distance deep, one level for each value of the depth plane there. Two surfaces closer in
 ///   `1/z` than one level may tie, and the one drawn first keeps the pixel. Where the box
 ///   reaches the near plane (an eye inside it), the range starts at the near plane, and most
-///   levels go to the depths just beyond it, as with any linear `1/z` buffer.
+///   levels go to the depths just beyond it, as with any linear `1/z` buffer: with the default
+///   near plane, 2^-24 of the scene, farther surfaces then tie often (in the floor scene of
+///   `tests/tests/bands.rs`, which runs from behind the eye, 103 of 6 144 pixels differ from
+///   32-bit depth). For such a scene, raise the near plane ([`crate::Camera::look_at`]) or use
+///   `u32` entries.
 ///
 /// Every band of a frame finds the same keys, so bands stay exact in either format; the two
 /// formats can differ only at such ties. Sealed: the core's two formats only.

@@ -285,6 +285,25 @@ fn streaming_frames_clip_like_cached_frames() {
             let (c, _) = render_in_bands::<u32>(&streaming, (w, h), band, &mut cache[..slots]);
             assert!(c == full, "{shading:?} band {band} cache {slots}");
         }
+        // With 16-bit depth, whose range here starts at the near plane (the eye is inside the
+        // mesh's box): clipped polygons' corners lie at or beyond it, so bands stay exact. (Its
+        // levels crowd near the eye, so this image differs from the 32-bit one at 103 of 6 144
+        // pixels, as `Depth` says.)
+        let mut scratch16 = vec![ProjectedVertex::default(); core.positions.len()];
+        let cached = Frame::new(&s, o, w, h, &mut scratch16).unwrap();
+        let (mut full16, mut depth16) = (vec![Rgb565::new(0, 0, 0); w * h], vec![0u16; w * h]);
+        cached.render(&mut full16, &mut depth16).unwrap();
+        assert!(
+            full16[(h - 1) * w..].iter().all(|&c| c != full16[0]),
+            "{shading:?}: 16-bit depth, the floor does not cover the bottom row"
+        );
+        for (band, slots) in [(1usize, 64usize), (7, 8)] {
+            let (c, d) = render_in_bands::<u16>(&streaming, (w, h), band, &mut cache[..slots]);
+            assert!(
+                c == full16 && d == depth16,
+                "{shading:?} 16-bit depth, band {band} cache {slots}"
+            );
+        }
     }
 }
 
