@@ -347,25 +347,12 @@ impl CoreBuffers {
     }
 }
 
-/// Renders `scene` through the core into `buf`, triangles front to back.
+/// Renders `scene` through the core into `buf`, triangles front to back, on this thread
+/// ([`crate::bench::render_frame`] with one thread).
 pub fn render_core(
     scene: &CoreScene,
     options: Options,
     buf: &mut CoreBuffers,
 ) -> Result<(), SceneError> {
-    let s = scene.scene()?;
-    let frame = Frame::new_sorted(
-        &s,
-        options,
-        scene.width,
-        scene.height,
-        &mut buf.vertices,
-        &mut buf.order,
-    )
-    .map_err(|e| SceneError(format!("frame: {e}")))?;
-    match &mut buf.depth {
-        DepthBuffer::Bits32(d) => frame.render(&mut buf.colors, d),
-        DepthBuffer::Bits16(d) => frame.render(&mut buf.colors, d),
-    }
-    .map_err(|e| SceneError(format!("render: {e}")))
+    crate::bench::render_frame(scene, options, buf, 1)
 }
