@@ -30,36 +30,33 @@ pub struct ProjectedVertex {
 /// One slot of a streaming frame's vertex cache (see [`crate::Frame::render_band_with_cache`]):
 /// a mesh vertex's index and what an unclipped triangle reads of its [`ProjectedVertex`]
 /// (screen position, reciprocal depth and, once a filled triangle has asked for it, shading
-/// attribute), packed in 24 bytes. A vertex that needs clipping is not kept (it is transformed
-/// again when asked for), so a vertex from the cache carries no camera coordinates;
-/// `Frame::draw` runs the vertex stage again for a clipped triangle's corners.
+/// attribute), in 28 bytes. A vertex that needs clipping is not kept (it is transformed again
+/// when asked for), and neither is one of index `2^24 - 1` or more, so a vertex from the cache
+/// carries no camera coordinates; `Frame::draw` runs the vertex stage again for a clipped
+/// triangle's corners.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct VertexSlot {
-    index: u32,
+    /// The mesh vertex's index (below `2^24 - 1`) in bits 0..24 and its `z_exp` (at most 30)
+    /// above; all ones for an empty slot, whose index bits no kept vertex has.
+    tag: u32,
     screen: [i32; 2],
     inv_z: u32,
-    /// The three shading components as 18-bit two's complement fields (bits 0..54), then
-    /// `z_exp` (bits 54..59), and bit 63 set once the shading components are held.
-    packed: u64,
+    /// The shading attribute once held, else [`ProjectedVertex::NO_SHADE`]. Unpacked: 18-bit
+    /// fields in one word took the Cortex-M0 1.4 % more instructions a frame to pack and unpack.
+    shade: [i32; 3],
 }
 
-/// Bits of each packed shading component: Gouraud's [0, 2^16] and Phong's rotated normals
-/// (each within `sqrt(3) 2^15` for any `I2F14` normal) fit in [-2^17, 2^17).
+/// The tag's index bits; `INDEX_BITS` itself (all ones) is no kept vertex's index.
 #[cfg(feature = "streaming")]
-const SHADE_BITS: u32 = 18;
-#[cfg(feature = "streaming")]
-const SHADE_MASK: u32 = (1 << SHADE_BITS) - 1;
-/// The bit of `packed` that marks the shading components as held.
-#[cfg(feature = "streaming")]
-const SHADE_HELD: u64 = 1 << 63;
+const INDEX_BITS: u32 = (1 << 24) - 1;
 
 impl VertexSlot {
     /// An empty slot, for initializing caches in `static`s or arrays.
     pub const EMPTY: VertexSlot = VertexSlot {
-        index: u32::MAX, // meshes have at most 2^24 vertices
+        tag: u32::MAX,
         screen: [0; 2],
         inv_z: 0,
-        packed: 0,
+        shade: ProjectedVertex::NO_SHADE,
     };
 }
 
@@ -70,7 +67,8 @@ impl VertexSlot {
     /// Whether this slot holds mesh vertex `index`.
     #[inline]
     pub(crate) fn holds(&self, index: usize) -> bool {
-        self.index as usize == index
+        // No kept vertex's index is INDEX_BITS: an empty slot holds nothing.
+        index < INDEX_BITS as usize && (self.tag & INDEX_BITS) as usize == index
     }
 
     /// The vertex held for mesh vertex `index`, if this slot holds it (camera coordinates
@@ -81,56 +79,37 @@ impl VertexSlot {
         if !self.holds(index) {
             return None;
         }
-        // Sign-extends a field from its top bit.
-        let field = |k: u32| {
-            let bits = (self.packed >> (SHADE_BITS * k)) as u32 & SHADE_MASK;
-            ((bits << (32 - SHADE_BITS)) as i32) >> (32 - SHADE_BITS)
-        };
-        let shade = if self.packed & SHADE_HELD != 0 {
-            [field(0), field(1), field(2)]
-        } else {
-            ProjectedVertex::NO_SHADE
-        };
         Some(ProjectedVertex {
             cam: [0; 3],
             screen: self.screen,
             outcode: 0,
-            shade,
-            z_exp: (self.packed >> (3 * SHADE_BITS)) as u8 & 0x1f,
+            shade: self.shade,
+            z_exp: (self.tag >> 24) as u8,
             inv_z: self.inv_z,
         })
     }
 
-    /// A slot holding `vertex` for mesh vertex `index` (below 2^24), with its shading
-    /// attribute if it has one that fits (see [`VertexSlot::set_shade`]), or an empty slot for
-    /// a vertex that needs clipping.
+    /// A slot holding `vertex` for mesh vertex `index`, with its shading attribute (or
+    /// [`ProjectedVertex::NO_SHADE`] until it is found), or an empty slot for a vertex that
+    /// needs clipping or whose index is `2^24 - 1` or more.
     #[inline]
     pub(crate) fn new(index: usize, vertex: &ProjectedVertex) -> VertexSlot {
-        if vertex.outcode != 0 {
+        if vertex.outcode != 0 || index >= INDEX_BITS as usize {
             return VertexSlot::EMPTY;
         }
-        let mut slot = VertexSlot {
-            index: index as u32,
+        VertexSlot {
+            // z_exp <= 30 for an unclipped vertex (z below 2^31).
+            tag: index as u32 | (vertex.z_exp as u32) << 24,
             screen: vertex.screen,
             inv_z: vertex.inv_z,
-            packed: (vertex.z_exp as u64 & 0x1f) << (3 * SHADE_BITS),
-        };
-        slot.set_shade(vertex.shade);
-        slot
+            shade: vertex.shade,
+        }
     }
 
-    /// Keeps the shading attribute `shade` in this slot, unless a component lies outside
-    /// 18 bits ([`ProjectedVertex::NO_SHADE`] among them), which is then found again when
-    /// asked for.
+    /// Keeps the shading attribute `shade` in this slot.
     #[inline]
     pub(crate) fn set_shade(&mut self, shade: [i32; 3]) {
-        let limit = 1 << (SHADE_BITS - 1);
-        if shade.iter().any(|c| !(-limit..limit).contains(c)) {
-            return;
-        }
-        let field = |k: usize| ((shade[k] as u32 & SHADE_MASK) as u64) << (SHADE_BITS * k as u32);
-        let z_exp = self.packed & (0x1f << (3 * SHADE_BITS));
-        self.packed = field(0) | field(1) | field(2) | z_exp | SHADE_HELD;
+        self.shade = shade;
     }
 }
 
@@ -271,11 +250,11 @@ mod tests {
     #[cfg(feature = "streaming")] // only streaming frames have a vertex cache
     #[test]
     fn slots_keep_what_unclipped_triangles_read() {
-        let limit = 1 << (SHADE_BITS - 1);
-        for (shade, z_exp, inv_z) in [
-            ([0, 65536, 1 << 15], 0, 1 << 30),
-            ([-limit, limit - 1, -1], 29, (1 << 29) + 1),
-            ([-(1 << 14), 1 << 14, 0], 17, 0x2345_6789),
+        let big = 1 << 17;
+        for (index, shade, z_exp, inv_z) in [
+            (77usize, [0, 65536, 1 << 15], 0, 1 << 30),
+            (0, [-big, big - 1, -1], 29, (1 << 29) + 1),
+            ((1 << 24) - 2, [-(1 << 14), 1 << 14, 0], 30, 0x2345_6789),
         ] {
             let v = ProjectedVertex {
                 cam: [1, 2, 3],
@@ -285,46 +264,54 @@ mod tests {
                 z_exp,
                 inv_z,
             };
-            let got = VertexSlot::new(77, &v).get(77).unwrap();
+            let got = VertexSlot::new(index, &v).get(index).unwrap();
             assert_eq!(got, ProjectedVertex { cam: [0; 3], ..v });
-            assert_eq!(VertexSlot::new(77, &v).get(78), None);
+            for other in [index + 1, index + (1 << 24), index ^ 1] {
+                assert_eq!(
+                    VertexSlot::new(index, &v).get(other),
+                    None,
+                    "{index} {other}"
+                );
+            }
             // Geometry first, the shading attribute later.
             let bare = ProjectedVertex {
                 shade: ProjectedVertex::NO_SHADE,
                 ..v
             };
-            let mut slot = VertexSlot::new(77, &bare);
+            let mut slot = VertexSlot::new(index, &bare);
             assert_eq!(
-                slot.get(77).unwrap(),
+                slot.get(index).unwrap(),
                 ProjectedVertex {
                     cam: [0; 3],
                     ..bare
                 }
             );
             slot.set_shade(shade);
-            assert_eq!(slot.get(77).unwrap(), got);
+            assert_eq!(slot.get(index).unwrap(), got);
         }
-        // A component outside 18 bits is not kept: the geometry is, without it.
-        for shade in [[0, limit, 0], [-limit - 1, 0, 0]] {
-            let v = ProjectedVertex {
-                shade,
-                z_exp: 3,
-                ..ProjectedVertex::ZERO
-            };
-            let mut slot = VertexSlot::new(5, &v);
-            let want = ProjectedVertex {
-                shade: ProjectedVertex::NO_SHADE,
-                ..v
-            };
-            assert_eq!(slot.get(5).unwrap(), want);
-            slot.set_shade(shade);
-            assert_eq!(slot.get(5).unwrap(), want);
-        }
-        let v = ProjectedVertex {
+        // Nothing is kept for a vertex that needs clipping, nor for indices from 2^24 - 1 up
+        // (the empty slot's tag), and an empty slot holds no index.
+        let clipped = ProjectedVertex {
             outcode: 1,
             ..ProjectedVertex::ZERO
         };
-        assert_eq!(VertexSlot::new(5, &v), VertexSlot::EMPTY);
-        assert_eq!(core::mem::size_of::<VertexSlot>(), 24);
+        assert_eq!(VertexSlot::new(5, &clipped), VertexSlot::EMPTY);
+        for index in [(1 << 24) - 1, 1 << 24, usize::MAX] {
+            assert_eq!(
+                VertexSlot::new(index, &ProjectedVertex::ZERO),
+                VertexSlot::EMPTY
+            );
+        }
+        for index in [
+            0,
+            5,
+            (1 << 24) - 2,
+            (1 << 24) - 1,
+            1 << 24,
+            u32::MAX as usize,
+        ] {
+            assert_eq!(VertexSlot::EMPTY.get(index), None, "{index}");
+        }
+        assert_eq!(core::mem::size_of::<VertexSlot>(), 28);
     }
 }

@@ -176,11 +176,11 @@ mod store {
 }
 
 /// Rows of a band on the microbit, with a 16-bit depth buffer (`BandDepth`). 11 rows (colour
-/// 5 280 bytes, depth 5 280) and 64 vertex cache slots (1 536) are what fits its 16 KiB next to
-/// the render's own stack on the course scene, 648 bytes to spare (Phong). Measured there
-/// (Phong): 11 rows take 8.7 % fewer instructions than 7 rows with 32-bit depth, which is what
-/// fitted before, 12 rows with 32 slots 5 % more than 11 with 64, and 10 rows with 128 slots
-/// 0.4 % fewer, with 72 bytes left (too few for a stack). The course scene gives the same
+/// 5 280 bytes, depth 5 280) and 64 vertex cache slots (1 792) are what fits its 16 KiB next to
+/// the render's own stack on the course scene, 336 bytes to spare (Phong). Measured there
+/// (Phong, with 24-byte slots): 11 rows took 8.7 % fewer instructions than 7 rows with 32-bit
+/// depth, which is what fitted before, 12 rows with 32 slots 5 % more than 11 with 64, and 10
+/// rows with 128 slots 0.4 % fewer, with 72 bytes left (too few for a stack). The course scene gives the same
 /// pixels with either depth format.
 /// A scene that needs clipping takes the out-of-line clipper's 2.8 KB more, so at most 8 rows.
 #[cfg(feature = "bands")]
@@ -268,7 +268,7 @@ fn band_frame(
     let k = k.clamp(1, MAX_BAND);
     let mut colors = [Rgb565::new(0, 0, 0); W * MAX_BAND];
     let mut depth = [0 as BandDepth; W * MAX_BAND];
-    // Transformed vertices shared by neighbouring triangles of a band (24 bytes a slot).
+    // Transformed vertices shared by neighbouring triangles of a band (28 bytes a slot).
     let mut cache = [VertexSlot::EMPTY; VERTEX_CACHE];
     // Pass 0 is counted: one frame, band by band, each band handed on as a display driver
     // would (here to `black_box`, so that nothing is optimized away). Pass 1 renders the same
