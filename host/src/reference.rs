@@ -315,8 +315,19 @@ fn fill(
     gouraud: bool,
     lighting: &Lighting,
 ) {
-    let edge = |a: [f32; 2], b: [f32; 2], p: [f32; 2]| {
+    let raw = |a: [f32; 2], b: [f32; 2], p: [f32; 2]| {
         (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+    };
+    // Evaluated from the edge's lower endpoint (by y, then x), so that the two triangles on an
+    // edge get exactly opposite values at a pixel centre, whatever the rounding, and the
+    // top-left rule gives the centre to exactly one of them (evaluated from either end, a
+    // centre on the shared diagonal of a clipped polygon came out outside both).
+    let edge = |a: [f32; 2], b: [f32; 2], p: [f32; 2]| {
+        if (a[1], a[0]) <= (b[1], b[0]) {
+            raw(a, b, p)
+        } else {
+            -raw(b, a, p)
+        }
     };
     let mut s = *s;
     let mut c = *c;

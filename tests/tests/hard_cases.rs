@@ -393,3 +393,61 @@ fn up_nearly_parallel_is_valid_exactly_parallel_is_an_error() {
     let e = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap_err();
     assert!(e.0.contains("coincide"), "{e}");
 }
+
+/// A triangle a thousandth of a unit across, seen from closer than its size, fills the view:
+/// the side planes clip it to a polygon whose diagonal runs through pixel centres (the
+/// widened frustum's corners). Both renderers cover every pixel: the reference evaluates each
+/// edge from the same end for both of its triangles (found by the random-scene property,
+/// where the reference had left the diagonal uncovered).
+#[test]
+fn clipped_polygon_with_a_diagonal_through_pixel_centres() {
+    let mut s = empty_scene([36, 36]);
+    s.positions = vec![
+        [
+            -0.000_322_341_359_574_061_7,
+            0.000_989_699_726_018_867_1,
+            -0.000_566_223_712_016_797_2,
+        ],
+        [
+            -0.000_898_136_976_389_305,
+            -0.000_168_756_255_778_984_8,
+            5.772_738_978_979_409e-5,
+        ],
+        [
+            0.000_843_718_123_336_401_2,
+            4.172_813_589_518_545e-5,
+            0.000_898_947_679_682_165_9,
+        ],
+    ];
+    s.colors = vec![[0.5; 3]; 3];
+    s.triangles = vec![[0, 1, 2]];
+    s.eye = [
+        -0.002_835_106_413_430_483,
+        0.002_682_576_678_009_552_5,
+        0.001_135_233_181_639_487_8,
+    ];
+    s.lookat = [
+        -0.000_176_079_021_166_057_75,
+        -0.000_179_734_404_950_978_94,
+        -9.438_390_455_657_63e-5,
+    ];
+    s.up = [
+        -0.551_480_243_883_776_8,
+        -0.946_368_362_910_459_1,
+        0.337_258_938_915_489_75,
+    ];
+    s.focal = 2.855_131_452_310_142_8;
+    s.sensor = [0.290_110_539_802_589_83, 0.257_483_725_709_007_5];
+    let o = opts(Shading::Gouraud, Components::ALL);
+    let core = core_image(&s, o).unwrap();
+    let reference = reference_image(&s, o).unwrap();
+    assert!(
+        core.covered.iter().all(|&c| c),
+        "the core leaves a pixel uncovered"
+    );
+    assert!(
+        reference.covered.iter().all(|&c| c),
+        "the reference leaves a pixel uncovered"
+    );
+    both_within("view-filling triangle", &s);
+}
