@@ -39,3 +39,30 @@ fn scale_window_1e_minus3_to_1e4() {
         }
     }
 }
+
+/// 16-bit depth keys follow the scene's own depth range, so the scaled course scene renders
+/// through a 16-bit depth buffer as it does through a 32-bit one, at every scale.
+#[test]
+fn scale_window_with_sixteen_bit_depth() {
+    let Some(scene) = course_scene() else { return };
+    for e in -3..=4 {
+        let d = scaled(&scene, 10f64.powi(e));
+        for shading in SHADERS {
+            let o = opts(shading, fixshade_core::Components::ALL);
+            let wide = fixshade::core_image(&d, o).unwrap();
+            let narrow =
+                fixshade::core_image_with_depth(&d, o, fixshade::DepthBits::Bits16).unwrap();
+            let differ = wide
+                .rgb
+                .iter()
+                .zip(&narrow.rgb)
+                .filter(|(a, b)| a != b)
+                .count();
+            println!("  x1e{e} {shading:?}: 16-bit depth differs at {differ} pixels");
+            assert!(
+                differ == 0 && wide.covered == narrow.covered,
+                "x1e{e} {shading:?}: 16-bit depth differs at {differ} pixels"
+            );
+        }
+    }
+}
