@@ -213,7 +213,8 @@ pub(crate) fn normalize_q15_steps(v: [i32; 3], interpolated: bool) -> Option<[i3
 /// in [2^29, 2^30), then divided by its exact integer length.
 ///
 /// For per-frame and per-vertex work (camera basis, face normals), not per pixel. Worst error in
-/// the tests' sweep: 2.4 units of 2^-30 per component (bound checked: 3). Returns `None` for the zero vector.
+/// the tests' sweep: 2.4 units of 2^-30 per component (bound checked: 3). Returns `None` for the
+/// zero vector.
 pub fn normalize_q30_i64(v: [i64; 3]) -> Option<[i32; 3]> {
     let m = v[0]
         .unsigned_abs()

@@ -480,9 +480,9 @@ impl Spans {
 /// The spans [`fill_triangle`] gives a small triangle (corners `v` in Q.12, doubled signed
 /// area `det`), into `out` (cleared first), found from its three edges at the pixel centres of
 /// its box `area` (from [`centre_box`]: the centres in `[lo, hi)` of its corners' bounds along
-/// each axis, clipped to the band and image) with no setup beyond the edges; `false` (and `out` as it was) for a
-/// triangle that is not small: more than [`SMALL_ROWS`] rows, or corner extents `X`, `Y`
-/// (`hi - lo`, Q.12) with `X Y >= 2^30` or either at least 2^19 (128 px).
+/// each axis, clipped to the band and image) with no setup beyond the edges; `false` (and `out`
+/// as it was) for a triangle that is not small: more than [`SMALL_ROWS`] rows, or corner
+/// extents `X`, `Y` (`hi - lo`, Q.12) with `X Y >= 2^30` or either at least 2^19 (128 px).
 ///
 /// Edge `k` runs from corner `k` to the next, and `E(P) = dx (py - ay) - dy (px - ax)` is
 /// positive inside when both are taken with `det`'s sign. A centre on an edge is drawn when

@@ -387,7 +387,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     shader,
                     light: light.clone(),
                     cull,
-                    depth_bits: DepthBits::Bits32,
+                    depth_bits,
                 })?;
                 println!(
                     "| {} | ms/frame | ns per {} |",
@@ -409,7 +409,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 shader,
                 light: light.clone(),
                 cull,
-                depth_bits: DepthBits::Bits32,
+                depth_bits,
             })?;
             let name = scene_name(scene.as_ref());
             let configs: Vec<(&str, Precision, &str, Shading)> = if precision == "all" {

@@ -176,41 +176,54 @@ fn widest_image_with_a_triangle_across_the_guard_band() {
     both_within("8192x4 guard band", &s);
 }
 
+/// Two squares 8 units wide facing an eye `dist` units away on +z, whose 48 x 48 view is 12
+/// units wide there (focal length `dist`, sensor 12): the far one blue at z = 0, the near one
+/// red `gap` nearer, drawn near first or far first.
+fn close_squares(dist: f64, gap: f64, near_first: bool) -> SceneDesc {
+    let mut s = empty_scene([48, 48]);
+    s.eye = [0.0, 0.0, dist];
+    s.focal = dist;
+    s.sensor = [12.0, 12.0];
+    s.lights[0].position = [0.0, 0.0, 2.0 * dist];
+    let sq = |z: f64| {
+        [
+            [-4.0, -4.0, z],
+            [4.0, -4.0, z],
+            [4.0, 4.0, z],
+            [-4.0, 4.0, z],
+        ]
+    };
+    let (far, near) = ((sq(0.0), [0.0, 0.0, 1.0]), (sq(gap), [1.0, 0.0, 0.0]));
+    let order = if near_first { [near, far] } else { [far, near] };
+    for (q, c) in order {
+        add_quad(&mut s, q, c);
+    }
+    s
+}
+
+/// Every drawn pixel of `img` is the near (red) square's.
+fn assert_near_wins(img: &fixshade::RefImage, label: &str) {
+    for (p, &c) in img.rgb.iter().zip(&img.covered) {
+        if c {
+            assert!(
+                p[0] > 200 && p[2] < 20,
+                "{label}: far surface showed through: {p:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn parallel_surfaces_close_together_far_from_the_camera() {
     // Two squares 1e-3 apart at a distance of 1000 (relative separation 1e-6): the nearer one
     // wins at every pixel, whichever is drawn first.
     for near_first in [false, true] {
-        let mut s = empty_scene([48, 48]);
-        s.eye = [0.0, 0.0, 1000.0];
-        s.focal = 1000.0;
-        s.sensor = [12.0, 12.0];
-        s.lights[0].position = [0.0, 0.0, 2000.0];
-        let sq = |z: f64| {
-            [
-                [-4.0, -4.0, z],
-                [4.0, -4.0, z],
-                [4.0, 4.0, z],
-                [-4.0, 4.0, z],
-            ]
-        };
-        let (far, near) = ((sq(0.0), [0.0, 0.0, 1.0]), (sq(0.001), [1.0, 0.0, 0.0]));
-        let order = if near_first { [near, far] } else { [far, near] };
-        for (q, c) in order {
-            add_quad(&mut s, q, c);
-        }
+        let s = close_squares(1000.0, 0.001, near_first);
         // Either depth format: 16-bit keys spread over the scene's own depth range (1e-3 here).
         for bits in [DepthBits::Bits32, DepthBits::Bits16] {
             let img =
                 core_image_with_depth(&s, opts(Shading::Gouraud, Components::ALL), bits).unwrap();
-            for (p, &c) in img.rgb.iter().zip(&img.covered) {
-                if c {
-                    assert!(
-                        p[0] > 200 && p[2] < 20,
-                        "{bits:?}: far surface showed through: {p:?}"
-                    );
-                }
-            }
+            assert_near_wins(&img, &format!("{bits:?}"));
         }
         both_within("close surfaces", &s);
     }
@@ -223,20 +236,7 @@ fn parallel_surfaces_close_together_far_from_the_camera() {
 #[test]
 fn sixteen_bit_depth_resolves_surfaces_a_few_levels_apart() {
     for near_first in [false, true] {
-        let mut s = empty_scene([48, 48]);
-        s.eye = [0.0, 0.0, 20.0];
-        s.focal = 20.0;
-        s.sensor = [12.0, 12.0];
-        s.lights[0].position = [0.0, 0.0, 40.0];
-        let sq = |z: f64, r: f64| [[-r, -r, z], [r, -r, z], [r, r, z], [-r, r, z]];
-        let (far, near) = (
-            (sq(0.0, 4.0), [0.0, 0.0, 1.0]),
-            (sq(0.02, 4.0), [1.0, 0.0, 0.0]),
-        );
-        let order = if near_first { [near, far] } else { [far, near] };
-        for (q, c) in order {
-            add_quad(&mut s, q, c);
-        }
+        let mut s = close_squares(20.0, 0.02, near_first);
         // Far off-screen geometry stretches the depth range to [1, 1000].
         add_triangle(
             &mut s,
@@ -255,11 +255,7 @@ fn sixteen_bit_depth_resolves_surfaces_a_few_levels_apart() {
         let o = opts(Shading::Gouraud, Components::ALL);
         let img = core_image_with_depth(&s, o, DepthBits::Bits16).unwrap();
         assert!(img.covered.iter().any(|&c| c));
-        for (p, &c) in img.rgb.iter().zip(&img.covered) {
-            if c {
-                assert!(p[0] > 200 && p[2] < 20, "far surface showed through: {p:?}");
-            }
-        }
+        assert_near_wins(&img, "16-bit depth");
         let wide = core_image(&s, o).unwrap();
         assert!(img.rgb == wide.rgb, "16-bit depth differs from 32-bit");
     }
