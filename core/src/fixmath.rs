@@ -173,15 +173,49 @@ pub(crate) fn normalize_q15_steps(v: [i32; 3], interpolated: bool) -> Option<[i3
     if m == 0 {
         return None;
     }
+    Some(unit_q15(round_q15(v, m), interpolated))
+}
+
+/// [`normalize_q15_steps`] of a 64-bit vector (any components), rounded to 16 bits as the
+/// 32-bit one is, from its own bit length: for vectors whose components need more than 31 bits
+/// (the direction to a light, at a pixel), with no first step down to 31 bits. The same result
+/// as [`normalize_q15_steps`] for components below 2^31 in magnitude.
+#[inline(always)]
+pub(crate) fn normalize_q15_wide(v: [i64; 3], interpolated: bool) -> Option<[i32; 3]> {
+    let m = v[0].unsigned_abs() | v[1].unsigned_abs() | v[2].unsigned_abs();
+    if m == 0 {
+        return None;
+    }
+    let w = if m >> 31 == 0 {
+        // Every |c| below 2^31 (tested on the words).
+        round_q15(v.map(|c| c as i32), m as u32)
+    } else {
+        // |v_i| < 2^b with b in 32..=64: as in `round_q15`, v_i >> (b - 16) is in
+        // [-2^16, 2^16), and w_i, rounded half up, in [-2^15, 2^15].
+        let sh = bit_length(m) - 16;
+        v.map(|c| ((shr_i64(c, sh) as i32) + 1) >> 1)
+    };
+    Some(unit_q15(w, interpolated))
+}
+
+/// `v` (nonzero, `m` the OR of its magnitudes) rounded to `w = v 2^(15 - b)`, `b` the bit length
+/// of its largest magnitude: the largest `|w_i|` in [2^14, 2^15], none above 2^15.
+#[inline]
+fn round_q15(v: [i32; 3], m: u32) -> [i32; 3] {
     let b = 32 - leading_zeros_u32(m); // 1..=32
-    let w = if b > 15 {
+    if b > 15 {
         // Rounded half up: |v_i| < 2^b, so v_i >> (b - 16) is in [-2^16, 2^16) and w_i in
         // [-2^15, 2^15]; the largest magnitude, at least 2^(b-1), gives |w_i| >= 2^14.
         let sh = b - 16; // 0..=16
         v.map(|c| ((c >> sh) + 1) >> 1)
     } else {
         v.map(|c| c << (15 - b)) // exact: |w_i| < 2^15, the largest at least 2^14
-    };
+    }
+}
+
+/// The unit vector along `w` (from [`round_q15`]), Q1.15: `w_i / |w|` from the reciprocal root.
+#[inline]
+fn unit_q15(w: [i32; 3], interpolated: bool) -> [i32; 3] {
     // Each square at most 2^30, the sum at most 3 2^30 < 2^32 and at least 2^28.
     let s = (w[0] * w[0]) as u32 + (w[1] * w[1]) as u32 + (w[2] * w[2]) as u32;
     let f = (s < 1 << 30) as u32;
@@ -205,7 +239,7 @@ pub(crate) fn normalize_q15_steps(v: [i32; 3], interpolated: bool) -> Option<[i3
     let y = y.min((1 << 16) - 2) as i32;
     let sh = 16 - f;
     let half = 1 << (sh - 1);
-    Some(w.map(|c| (c * y + half) >> sh))
+    w.map(|c| (c * y + half) >> sh)
 }
 
 /// Normalizes a 64-bit vector (any components) to a unit vector in Q1.30, exactly rounded up to
@@ -1128,6 +1162,54 @@ mod tests {
         assert!(worst <= 3.0, "worst {worst}");
         assert!(worst_len <= 2f64.powi(-14), "length {worst_len:e}");
         assert!(normalize_q15([0, 0, 0]).is_none());
+    }
+
+    /// `normalize_q15_wide` is `normalize_q15_steps` for components below 2^31 (both ends of
+    /// the word test included), and within the same bound of f64 for wider ones, up to the
+    /// extremes of `i64`, at both precisions.
+    #[test]
+    fn normalize_q15_wide_sweep() {
+        let mut worst = 0.0f64;
+        let mut next = xorshift(0x0bad_5eed_dead_beefu64);
+        let ends = [
+            (1i64 << 31) - 1,
+            1 << 31,
+            -(1 << 31) + 1,
+            -(1 << 31),
+            i64::MAX,
+            i64::MIN,
+            1,
+            0,
+        ];
+        let ends = ends.into_iter().flat_map(|a| ends.map(move |b| [a, b, 7]));
+        let random = (0..400_000).map(|i| {
+            let mag = (i % 64) as u32 + 1; // magnitudes 2^1..2^64
+            [0; 3].map(|_| next() as i64 >> (64 - mag))
+        });
+        for v in ends.chain(random) {
+            for interpolated in [true, false] {
+                let got = normalize_q15_wide(v, interpolated);
+                if v.iter().all(|c| c.unsigned_abs() < 1 << 31) {
+                    let narrow = normalize_q15_steps(v.map(|c| c as i32), interpolated);
+                    assert_eq!(got, narrow, "{v:?}");
+                }
+                let Some(u) = got else {
+                    assert_eq!(v, [0, 0, 0]);
+                    continue;
+                };
+                if !interpolated {
+                    continue; // the coarse error is the table's (normalize_coarse_worst_error)
+                }
+                assert!(u.iter().all(|c| c.abs() <= UNIT15), "{v:?} -> {u:?}");
+                let f = v.map(|c| c as f64);
+                let l = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+                for k in 0..3 {
+                    worst = worst.max((u[k] as f64 - f[k] / l * 32768.0).abs());
+                }
+            }
+        }
+        std::println!("normalize_q15_wide worst error {worst} units of 2^-15");
+        assert!(worst <= 3.0, "worst {worst}");
     }
 
     /// The division-free reciprocal is the division's quotient for every divisor it takes, with

@@ -2,56 +2,60 @@
 //! depth test into its colour.
 //!
 //! Plane layout (see `render`): `[d, a * d / 2^s, ...]`, where `d` is the depth plane (the
-//! perspective weight) and `a` each attribute. The normal is only normalized, so its weight
-//! cancels; colours and Gouraud intensities are divided by `d / 2^s`.
+//! perspective weight, in Q.24) and `a` each attribute (in whole units), or `a * 2^14` for an
+//! affine attribute. The normal is only normalized, so its weight cancels; colours and Gouraud
+//! intensities are divided by `d / 2^s` (or 2^14).
 
 use crate::camera::RAY_FRACTION;
-use crate::fixmath::{mul_i64_i32, mul_wide, normalize_q15_steps, shr_i64};
+use crate::fixmath::{mul_u32_wide, mul_wide, normalize_q15_steps, normalize_q15_wide, shr_i64};
 use crate::light::{to_u8, LightModel};
-use crate::raster::PLANE_FRACTION;
+use crate::raster::{Acc, PLANE_FRACTION};
 use crate::render::Scale;
 use crate::scene::Precision;
-use crate::vertex::fit_i32;
-
-/// The value of plane `k` at this pixel. Each plane's true value is below 2^31 in magnitude at
-/// every drawn pixel (see `raster`), so the conversion is exact.
-#[inline]
-pub(crate) fn value(acc: &[i64], k: usize) -> i32 {
-    (acc[k] >> PLANE_FRACTION) as i32
-}
 
 /// The perspective division: `a = (a d / 2^s) / (d / 2^s)` for the attribute planes `ks`, from
-/// the accumulators (both with 24 fraction bits, so the weight keeps its fraction). The depth
-/// accumulator is normalized to [2^29, 2^30) and inverted to 17 bits, by one 32-bit division
-/// of its top 16 bits (a single instruction on a Cortex-M3) where it is that large (every pixel
-/// of the course scene), else exactly; each attribute accumulator is shifted alike (below 2^46,
-/// since `|a| <= 2^16` and the weight is below 2^30 there), so the product stays below 2^63.
-/// Relative error below 2^-15 beyond the planes' own rounding (measured 2.3e-5 in the tests'
-/// sweep, as with the exact 64-bit division). Negative results clamp to 0.
+/// the depth accumulator (Q.24, so the weight keeps its fraction) and the attribute values
+/// (units of `2^-g`, at most 2^30 plus the planes' rounding; see `Scale`). The depth
+/// accumulator `D` is normalized to `x = D / 2^e` in [2^29, 2^30) and inverted to 17 bits, by
+/// one 32-bit division of its top 16 bits (a single instruction on a Cortex-M3) where it is
+/// that large (every pixel of the course scene), else exactly: `r ~= 2^46 / x`. Then
+/// `a = v r / 2^(e + 22 + g - s)` for each value `v`, a product below 2^48. The shift is in
+/// [5, 55]: `e >= 0`, `s <= 17`, `g <= 24`, and the pixel's depth value is below `2^(s + 15)`
+/// (its triangle's largest corner's is below `2^(s + 14)`, see `render`), so `D < 2^(s + 39)`
+/// and `e <= s + 9`. Relative error below 2^-15 beyond the planes' own rounding (measured
+/// 2.3e-5 in the tests' sweep). Negative results clamp to 0.
 #[inline]
-fn divide<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M] {
-    let d = acc[0].max(1) as u64; // below 2^55
+fn divide<const N: usize, const M: usize>(acc: &Acc<N>, ks: [usize; M], scale: Scale) -> [u32; M] {
+    let d = acc.depth.max(1) as u64; // below 2^55
     let e = crate::fixmath::bit_length(d).saturating_sub(30);
     let x = d >> e; // [2^29, 2^30) unless d < 2^29
     let r = if x >= 1 << 29 {
         // floor((2^32 - 1) / floor(x / 2^14)) in (2^16, 2^17]: 2^46 / x within 2^-15 + 2^-16.
-        crate::fixmath::reciprocal_half_word((x >> 14) as u32) as u64
+        crate::fixmath::reciprocal_half_word((x >> 14) as u32)
     } else {
-        crate::fixmath::div_u64_u32(1 << 46, x as u32) // x in [1, 2^29)
+        // x in [1, 2^29): a pixel 2^25 times farther than its triangle's nearest corner, or
+        // more. r is clamped to 32 bits, where x < 2^14 (a depth plane value below 2^-10).
+        crate::fixmath::div_u64_u32(1 << 46, x as u32).min(u32::MAX as u64) as u32
     };
+    let sh = e + scale.value_shift;
     ks.map(|k| {
-        let a = (acc[k].max(0) as u64) >> e;
-        // a d / 2^s divided by d: (a >> e) r / 2^(46 - s), s <= 16.
-        // r <= 2^17 fits i32 and a r < 2^63: an exact 64 x 32-bit product.
-        (mul_i64_i32(a as i64, r as i32) >> (46 - scale.weight_shift)) as u32
+        // v 2^s / (D / 2^24) = v (2^(46 + e) / D) / 2^(22 + e - s); v r below 2^48 (2^63 where
+        // x < 2^29), and the quotient, clamped to 2^16 (full light), fits u32.
+        let v = acc.values[k].max(0) as u32;
+        (shr_i64(mul_u32_wide(v, r) as i64, sh) as u64).min(1 << 16) as u32
     })
 }
 
-/// Attributes `ks` of a pixel: divided by the weight, or (affine) as interpolated.
+/// Attributes `ks` of a pixel: divided by the weight, or (affine) by 2^14, rounded.
 #[inline]
-fn attributes<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32; M] {
+fn attributes<const N: usize, const M: usize>(
+    acc: &Acc<N>,
+    ks: [usize; M],
+    scale: Scale,
+) -> [u32; M] {
     if scale.affine {
-        ks.map(|k| value(acc, k).max(0) as u32)
+        // Below 2^31 (see `divide`): the sum fits u32.
+        ks.map(|k| (acc.values[k].max(0) as u32 + (1 << 13)) >> 14)
     } else {
         divide(acc, ks, scale)
     }
@@ -59,7 +63,7 @@ fn attributes<const M: usize>(acc: &[i64], ks: [usize; M], scale: Scale) -> [u32
 
 /// Gouraud: the interpolated intensity (Q16 per channel) to 8 bits.
 #[inline]
-pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale) -> [u8; 3] {
+pub(crate) fn gouraud(acc: &Acc<4>, scale: Scale) -> [u8; 3] {
     attributes(acc, [1, 2, 3], scale).map(|i| to_u8(i.min(1 << 16)))
 }
 
@@ -75,7 +79,7 @@ pub(crate) fn gouraud(acc: &[i64; 4], scale: Scale) -> [u8; 3] {
 /// `Phong::shade` is.
 #[inline(always)]
 pub(crate) fn phong(
-    acc: &[i64; 7],
+    acc: &Acc<7>,
     ray: [i64; 2],
     span_view: &core::cell::Cell<[i32; 3]>,
     scale: Scale,
@@ -85,7 +89,8 @@ pub(crate) fn phong(
     // The reciprocal root interpolated at the default precision, the nearest piece's otherwise.
     let interpolated = precision == Precision::Default;
     let unit = |v: [i32; 3]| normalize_q15_steps(v, interpolated).unwrap_or([0; 3]);
-    let n = unit([value(acc, 1), value(acc, 2), value(acc, 3)]);
+    let unit_wide = |v: [i64; 3]| normalize_q15_wide(v, interpolated).unwrap_or([0; 3]);
+    let n = unit([acc.values[1], acc.values[2], acc.values[3]]);
     let color = attributes(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
     let exp = scale.depth_exp;
     const ONE: i64 = 1 << RAY_FRACTION;
@@ -93,12 +98,12 @@ pub(crate) fn phong(
     let v = if !model.has_specular() {
         [0; 3]
     } else if interpolated {
-        unit(fit_i32([-ray[0], -ray[1], -ONE]))
+        unit_wide([-ray[0], -ray[1], -ONE])
     } else {
         span_view.get()
     };
     // d = 2^30 2^exp / z, at most 2^30 (plus rounding) and positive at a drawn pixel.
-    let d = (acc[0] >> PLANE_FRACTION).max(1);
+    let d = (acc.depth >> PLANE_FRACTION).max(1);
     let to_light = |light: &crate::light::FrameLight| {
         // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61.
         let sh = light.cam_exp - 2 - exp as i32;
@@ -120,19 +125,18 @@ pub(crate) fn phong(
                 shr_i64(ld[2], s) - ONE,
             ]
         };
-        unit(fit_i32(to_light))
+        unit_wide(to_light)
     };
     model.intensity_with(n, v, color, to_light).map(to_u8)
 }
 
 /// The unit direction to the eye at a span's first pixel, for the fast precisions: its view
-/// ray `(X, Y)` (Q.28) as `-(X, Y, 1)`, fit to 31 bits (`|X|, |Y| < 2^48` in the guard band)
-/// keeping the direction, then normalized from the table's nearest piece. Out of line: the
+/// ray `(X, Y)` (Q.28) as `-(X, Y, 1)` (`|X|, |Y| < 2^48` in the guard band), normalized from
+/// the table's nearest piece. Out of line: the
 /// per-pixel loop keeps its own copy for the default precision.
 #[inline(never)]
 pub(crate) fn span_view(ray: [i64; 2]) -> [i32; 3] {
-    let v = fit_i32([-ray[0], -ray[1], -(1 << RAY_FRACTION)]);
-    normalize_q15_steps(v, false).unwrap_or([0; 3])
+    normalize_q15_wide([-ray[0], -ray[1], -(1 << RAY_FRACTION)], false).unwrap_or([0; 3])
 }
 
 #[cfg(test)]
@@ -150,20 +154,23 @@ mod tests {
         let mut next = crate::fixmath::xorshift(0x2545_f491_4f6c_dd1du64);
         for _ in 0..200_000 {
             // As the renderer does: the triangle's largest depth plane value d_max sets the
-            // shift (d_max / 2^s below 2^15), and a pixel's d lies anywhere below d_max.
+            // shift (d_max / 2^s below 2^14), and a pixel's d lies anywhere below d_max.
             let d_max = (next() % (1 << 30)) as i64 + 1;
-            let s = crate::fixmath::bit_length(d_max as u64).saturating_sub(15);
+            let s = crate::fixmath::bit_length(d_max as u64).saturating_sub(14);
             let d = (next() as i64).rem_euclid(d_max) + 1;
             let a = (next() % (1 << 16)) as i64 + 1;
-            let acc_d = d << PLANE_FRACTION;
-            let aw = ((a * d) >> s) << PLANE_FRACTION; // the attribute plane's accumulator
-            let acc = [acc_d, aw];
+            // The attribute plane's value, round(a d / 2^s), in whole units.
+            let aw = ((a * d + ((1 << s) >> 1)) >> s) as i32;
+            let acc = Acc {
+                depth: d << PLANE_FRACTION,
+                values: [0, aw],
+            };
             let got = divide(
                 &acc,
                 [1],
                 Scale {
                     depth_exp: 0,
-                    weight_shift: s,
+                    value_shift: 22 - s,
                     affine: false,
                 },
             )[0] as f64;

@@ -10,11 +10,22 @@
 //! pixel centre instead of the walk down its edges, with the rule written per edge
 //! (`small_runs`).
 //!
-//! Each interpolated quantity is a plane `v(x, y)` over the screen, kept as `v * 2^F` in a
-//! wrapping `i64` accumulator (`F = PLANE_FRACTION`). Values at drawn pixel centres are convex
+//! Each interpolated quantity is a plane `v(x, y)` over the screen, made as `v * 2^F` with
+//! `i64` base and steps (`F = PLANE_FRACTION`). Values at drawn pixel centres are convex
 //! combinations of the vertex values (below 2^31), so the true accumulator is below 2^55; the
 //! base and steps are kept modulo 2^64 (within the error `planes` states), and wrapping
 //! arithmetic gives the value wherever a pixel is drawn, even when a sliver's gradient is huge.
+//! Plane 0, the depth, is stepped in that form (its key needs the fraction). The others, the
+//! attributes, are stepped in whole units in wrapping `i32`, their base and steps rounded from
+//! the `i64` ones (kept modulo 2^64, so modulo 2^32 after the shift): that adds at most half a
+//! unit a step, and it takes one 32-bit add a pixel and one 32-bit product an axis at a span's
+//! start where the `i64` form takes several (a Cortex-M0 has no 64-bit product). Their vertex
+//! values are below 2^30 (see `render`), so at a drawn pixel the value is below 2^31 and the
+//! wrapped `i32` holds it. Relative to a triangle's largest value that costs `D 2^-31` at `D`
+//! steps from the origin; where a triangle's depths differ much (its farthest corner's values
+//! `2^-r` of its nearest's) the far values lose `r` bits more. Such a deep triangle's spans are
+//! cut into chunks (`chunk`) whose depths differ by at most a factor of 2, each with its own
+//! `i32` planes scaled up from the `i64` ones.
 
 use crate::camera::SUBPIXEL_BITS;
 use crate::fixmath::{
@@ -42,41 +53,141 @@ pub(crate) struct RasterVertex<const N: usize> {
     pub values: [i32; N],
 }
 
-/// Interpolation planes: the accumulator at pixel `(i, j)` is
+/// Interpolation planes: the value at pixel `(i, j)` is
 /// `base + (i - origin.0) * step_x + (j - origin.1) * step_y` (wrapping), with the origin the
-/// pixel that holds the first vertex.
+/// pixel that holds the first vertex: plane 0 (the depth) in Q.24 (`depth`), planes `1..N` in
+/// whole units (`base`, `step_x`, `step_y`, whose entry 0 is unused), and for a deep triangle's
+/// chunks (see [`chunk`]) in Q.24 too (`wide`, entry 0 unused). In this order (`repr(C)`): the
+/// fields every pixel reads first, within the 124-byte reach of a Cortex-M0 load's offset.
 #[derive(Clone, Copy, Debug)]
+#[repr(C)]
 pub(crate) struct Planes<const N: usize> {
     /// A pixel index pair, below 2^16 in magnitude (the guard band).
     pub origin: (Pixel, Pixel),
-    pub base: [i64; N],
-    pub step_x: [i64; N],
-    pub step_y: [i64; N],
+    pub base: [i32; N],
+    pub step_x: [i32; N],
+    pub step_y: [i32; N],
+    /// The depth plane's base, step along x and step along y, Q.24.
+    pub depth: [i64; 3],
+    /// Each attribute plane's base and steps in Q.24, where asked for (see [`planes`]).
+    pub wide: [[i64; 3]; N],
+}
+
+/// The planes' values at one pixel: the depth plane in Q.24 (below 2^55 and positive at a drawn
+/// pixel) and planes `1..N` in whole units (`values[0]` unused).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Acc<const N: usize> {
+    pub depth: i64,
+    pub values: [i32; N],
+}
+
+impl<const N: usize> Acc<N> {
+    /// Steps one pixel along x.
+    #[inline]
+    pub fn step_x(&mut self, p: &Planes<N>) {
+        self.depth = self.depth.wrapping_add(p.depth[1]);
+        for k in 1..N {
+            self.values[k] = self.values[k].wrapping_add(p.step_x[k]);
+        }
+    }
 }
 
 impl<const N: usize> Planes<N> {
     /// No planes yet: every value and step zero.
     pub const ZERO: Self = Planes {
         origin: (0, 0),
+        depth: [0; 3],
+        wide: [[0; 3]; N],
         base: [0; N],
         step_x: [0; N],
         step_y: [0; N],
     };
 
-    /// The accumulators at the centre of pixel `(i, j)`.
+    /// The planes' values at the centre of pixel `(i, j)`.
     #[inline]
-    pub fn at(&self, i: Pixel, j: Pixel) -> [i64; N] {
+    pub fn at(&self, i: Pixel, j: Pixel) -> Acc<N> {
         // `(i, j)` is a pixel of the image (at most 8192 a side) and the origin a vertex's pixel,
         // within the guard band's 2^14 pixels of the image's centre: each difference is at most
         // 4096 + 2^14 + 1 in magnitude, so it fits i16.
         let (di, dj) = ((i - self.origin.0) as i16, (j - self.origin.1) as i16);
+        let [base, sx, sy] = self.depth;
+        let depth = base
+            .wrapping_add(mul_i64_i16(sx, di))
+            .wrapping_add(mul_i64_i16(sy, dj));
+        let (di, dj) = (di as i32, dj as i32);
         // Built in place (zeroing the array first is a library call per span on ARMv6-M).
-        core::array::from_fn(|k| {
+        let values = core::array::from_fn(|k| {
             self.base[k]
-                .wrapping_add(mul_i64_i16(self.step_x[k], di))
-                .wrapping_add(mul_i64_i16(self.step_y[k], dj))
-        })
+                .wrapping_add(self.step_x[k].wrapping_mul(di))
+                .wrapping_add(self.step_y[k].wrapping_mul(dj))
+        });
+        Acc { depth, values }
     }
+}
+
+/// Longest chunk of a deep triangle's span (see [`chunk`]).
+const CHUNK: Pixel = 64;
+
+/// The chunk of a deep triangle's span from pixel `(i, j)` to at most `end` (exclusive), with
+/// weight shift `s` (see `render::Scale`): planes whose origin is `(i, j)`, with plane 0 as in
+/// `p` (the same values along the row) and planes `1..N` in units of `2^-g` (returned), and the
+/// chunk's end. The chunk is at most [`CHUNK`] pixels long and its depth values (plane 0,
+/// positive at drawn pixels, `D` at `(i, j)` and stepping by `S`) differ by at most a factor of
+/// 2: `(n - 1) |S| <= D / 2`. An attribute value is at most 2^16 times the pixel's weight
+/// `D / 2^(24 + s)` (a convex combination of the corners' attributes times weights, each
+/// attribute at most 2^16), so below `2^(bitlen(T) - 8 - s)` with `T` the larger end's `D`:
+/// `g = 38 + s - bitlen(T)` (at most 24) keeps every value times 2^g below 2^30, and their
+/// rounding, half a unit a step, is at most `(n + 1) 2^-31` of that bound, which is at most
+/// twice the chunk's least weight times 2^16.
+#[cold]
+#[inline(never)]
+pub(crate) fn chunk<const N: usize>(
+    p: &Planes<N>,
+    (i, j): (Pixel, Pixel),
+    end: Pixel,
+    s: u32,
+    out: &mut Planes<N>,
+) -> (Pixel, u32) {
+    let (di, dj) = ((i - p.origin.0) as i16, (j - p.origin.1) as i16);
+    let depth = wide_value(&p.depth, di, dj);
+    let (d, step) = (depth.max(1), p.depth[1]);
+    // (n - 1) |S| < 2^(bitlen(D) - 2) <= D / 2 with n - 1 = 2^(bitlen(D) - 2 - bitlen(|S|)).
+    let room = bit_length(d as u64) as i32 - 2 - bit_length(step.unsigned_abs()) as i32;
+    let n = match room {
+        r if r < 0 => 1,
+        r if r >= 6 => CHUNK,
+        r => 1 + (1 << r),
+    }
+    .min(end - i);
+    // The larger end's depth value (both below 2^55 at drawn pixels).
+    let top = d.max(d.wrapping_add(step.wrapping_mul(n as i64 - 1)));
+    let g = (38 + s as i32 - bit_length(top as u64) as i32).clamp(0, 24) as u32;
+    out.origin = (i, j);
+    out.depth = [depth, step, p.depth[2]];
+    for k in 1..N {
+        (out.base[k], out.step_x[k]) = in_units(&p.wide[k], (di, dj), 24 - g);
+    }
+    (i + n, g)
+}
+
+/// A Q.24 plane `[base, step_x, step_y]` at `(di, dj)` pixels from its origin.
+#[inline]
+fn wide_value(plane: &[i64; 3], di: i16, dj: i16) -> i64 {
+    plane[0]
+        .wrapping_add(mul_i64_i16(plane[1], di))
+        .wrapping_add(mul_i64_i16(plane[2], dj))
+}
+
+/// A Q.24 plane's value at `(di, dj)` and its step along x, over `2^sh` (`sh <= 24`), rounded,
+/// modulo 2^32 (for a step kept modulo 2^64, as in `planes`). Out of line: one copy for every
+/// plane of a chunk.
+#[inline(never)]
+fn in_units(plane: &[i64; 3], (di, dj): (i16, i16), sh: u32) -> (i32, i32) {
+    let units = |c: i64| match sh {
+        0 => c as i32,
+        _ => ((c >> (sh - 1)).wrapping_add(1) >> 1) as i32,
+    };
+    (units(wide_value(plane, di, dj)), units(plane[1]))
 }
 
 /// Signed doubled area in Q.24 (`< 2^57` in magnitude): negative for triangles that appear
@@ -100,9 +211,10 @@ pub(crate) fn screen_area(s: &[[i32; 2]; 3]) -> i64 {
 /// (slivers) the exact one.
 const ASPECT_BITS: u32 = 6;
 
-/// Sets `p` to the planes through the three vertices' values; `false` (and `p` as it was) for a
-/// zero-area triangle. The caller keeps `p` from triangle to triangle: no planes to zero or
-/// copy for each one (library calls on ARMv6-M).
+/// Sets `p` to the planes through the three vertices' values (planes `1..N` in Q.24 too where
+/// `wide`, for a deep triangle's chunks); `false` (and `p` as it was) for a zero-area
+/// triangle. The caller keeps `p` from triangle to triangle: no planes to zero or copy for each
+/// one (library calls on ARMv6-M).
 ///
 /// A plane's gradient per Q.12 unit is `a / det` along x and `b / det` along y, with
 /// `a = dv1 dy2 - dv2 dy1` and `b = dv2 dx1 - dv1 dx2` for its differences `dv1, dv2` from
@@ -122,8 +234,13 @@ const ASPECT_BITS: u32 = 6;
 /// Either way each step is then truncated to 2^-24 of a unit per pixel (at most `D 2^-24` at
 /// a pixel `D = |di| + |dj|` steps from the origin) and the base is within 2^-12 of a unit. So
 /// at every drawn pixel centre the value is its corners' convex combination within
-/// `max|dv| (2^-21 + 2^-30) + (D + 1) 2^-24 + 2^-12` (tested by `planes_error_any_shape`).
-pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3], p: &mut Planes<N>) -> bool {
+/// `max|dv| (2^-21 + 2^-30) + (D + 1) 2^-24 + 2^-12` in the `i64` form, and (planes `1..N`,
+/// rounded to whole units) within `(D + 1) / 2` more (tested by `planes_error_any_shape`).
+pub(crate) fn planes<const N: usize>(
+    v: &[RasterVertex<N>; 3],
+    p: &mut Planes<N>,
+    wide: bool,
+) -> bool {
     let det = signed_area(v);
     if det == 0 {
         return false;
@@ -212,9 +329,20 @@ pub(crate) fn planes<const N: usize>(v: &[RasterVertex<N>; 3], p: &mut Planes<N>
                 mul_i64_i16(sx >> SUBPIXEL_BITS, ox) + mul_i64_i16(sy >> SUBPIXEL_BITS, oy);
             (sx, sy, offset)
         };
-        p.step_x[k] = sx;
-        p.step_y[k] = sy;
-        p.base[k] = (v0 << PLANE_FRACTION).wrapping_sub(offset);
+        let base = (v0 << PLANE_FRACTION).wrapping_sub(offset);
+        if k == 0 {
+            p.depth = [base, sx, sy];
+        } else {
+            if wide {
+                p.wide[k] = [base, sx, sy];
+            }
+            // Whole units, rounded: each within half a unit, modulo 2^32.
+            let whole =
+                |c: i64| (c.wrapping_add(1 << (PLANE_FRACTION - 1)) >> PLANE_FRACTION) as i32;
+            p.base[k] = whole(base);
+            p.step_x[k] = whole(sx);
+            p.step_y[k] = whole(sy);
+        }
     }
     true
 }
@@ -785,7 +913,7 @@ mod tests {
                 values: vals[k],
             });
             let mut p = Planes::ZERO;
-            if !planes(&t, &mut p) {
+            if !planes(&t, &mut p, true) {
                 continue;
             }
             let det = signed_area(&t) as i128;
@@ -805,13 +933,19 @@ mod tests {
                         let b = dv2 * dx1 - dv1 * dx2;
                         let num = a * (px - v0[0] as i128) + b * (py - v0[1] as i128);
                         let exact = v0k as f64 + num as f64 / det as f64;
-                        let got = acc[k] as f64 / (1u64 << PLANE_FRACTION) as f64;
+                        // Plane 0 in Q.24, plane 1 in whole units, rounded a step at a time.
+                        let got = match k {
+                            0 => acc.depth as f64 / (1u64 << PLANE_FRACTION) as f64,
+                            _ => acc.values[k] as f64,
+                        };
                         let dmax = dv1.abs().max(dv2.abs()) as f64;
                         let steps =
                             (i - p.origin.0 as i64).abs() + (j - p.origin.1 as i64).abs() + 1;
+                        let whole = if k == 0 { 0.0 } else { steps as f64 / 2.0 };
                         let bound = dmax * (2f64.powi(-21) + 2f64.powi(-30))
                             + steps as f64 * 2f64.powi(-24)
-                            + 2f64.powi(-12);
+                            + 2f64.powi(-12)
+                            + whole;
                         assert!(
                             (got - exact).abs() <= bound,
                             "{pos:?} {vals:?} at ({i}, {j}): {got} against {exact}, bound {bound}"
@@ -1002,6 +1136,81 @@ mod tests {
         assert_eq!(strip(128.0), None);
     }
 
+    /// Deep triangles (corners' depth values up to 2^24 apart, attributes weighted as `render`
+    /// weights them) drawn in chunks: every chunk is at most `CHUNK` pixels, its depth values
+    /// differ by at most a factor of 2, its values fit 31 bits, and each pixel's attribute (its
+    /// value over its weight) is within 2^-6 of a unit of the `i64` plane's. The whole-unit
+    /// planes alone, from the triangle's origin, miss by far more on these triangles.
+    #[test]
+    fn chunks_keep_deep_triangles_exact() {
+        let mut next = crate::fixmath::xorshift(0x6a09_e667_f3bc_c908u64);
+        let (w, h) = (64 as Pixel, 64 as Pixel);
+        let (mut pixels, mut chunks, mut plain_worst, mut worst) = (0u64, 0u64, 0f64, 0f64);
+        for _ in 0..10_000 {
+            let pos = [0; 3]
+                .map(|_| [0; 2].map(|_| (next() % (80 * ONE as u64)) as i32 - 8 * ONE as i32));
+            // Depth values: the nearest in (2^29, 2^30], the others up to 2^24 times smaller.
+            let d = [0; 3].map(|_| ((1u64 << 30) >> (next() % 25)) as i32 - (next() % 64) as i32);
+            let d_max = *d.iter().max().unwrap();
+            let s = crate::fixmath::bit_length(d_max as u64).saturating_sub(14);
+            let a = [0; 3].map(|_| [0; 2].map(|_| (next() % (1 << 17)) as i64 - (1 << 16)));
+            let t: [RasterVertex<3>; 3] = [0, 1, 2].map(|k| RasterVertex {
+                x: pos[k][0],
+                y: pos[k][1],
+                values: [
+                    d[k],
+                    ((a[k][0] * d[k] as i64 + (1 << s >> 1)) >> s) as i32,
+                    ((a[k][1] * d[k] as i64 + (1 << s >> 1)) >> s) as i32,
+                ],
+            });
+            let mut p = Planes::ZERO;
+            if !planes(&t, &mut p, true) {
+                continue;
+            }
+            let mut part = Planes::ZERO;
+            fill_triangle(&t, 0..h, w, |j, i0, i1| {
+                let mut i = i0;
+                while i < i1 {
+                    let (end, g) = chunk(&p, (i, j), i1, s, &mut part);
+                    assert!(end > i && end <= i1 && end - i <= CHUNK && g <= 24);
+                    chunks += 1;
+                    let (mut lo, mut hi) = (i64::MAX, 0i64);
+                    for x in i..end {
+                        let acc = part.at(x, j);
+                        let exact = p.at(x, j);
+                        assert_eq!(acc.depth, exact.depth, "the depth plane is unchanged");
+                        (lo, hi) = (lo.min(acc.depth), hi.max(acc.depth));
+                        // The pixel's weight d / 2^s, from the depth plane (Q.24).
+                        let weight = acc.depth as f64 / (1u64 << (24 + s)) as f64;
+                        let (di, dj) = ((x - p.origin.0) as i16, (j - p.origin.1) as i16);
+                        for k in 1..3 {
+                            let v = acc.values[k];
+                            assert!(v.unsigned_abs() <= 1 << 30 | 1 << 20, "{v} fits 31 bits");
+                            let wide = wide_value(&p.wide[k], di, dj) as f64 / (1u64 << 24) as f64;
+                            let got = v as f64 / (1u64 << g) as f64;
+                            worst = worst.max((got - wide).abs() / weight);
+                            let plain = exact.values[k] as f64;
+                            plain_worst = plain_worst.max((plain - wide).abs() / weight);
+                        }
+                        pixels += 1;
+                    }
+                    assert!(hi <= 2 * lo.max(1), "depth values {lo}..{hi} in one chunk");
+                    i = end;
+                }
+            });
+        }
+        std::println!("{pixels} pixels in {chunks} chunks: worst {worst:e} units (whole-unit planes {plain_worst:e})");
+        assert!(
+            pixels > 100_000 && chunks > 10_000,
+            "{pixels} pixels, {chunks} chunks"
+        );
+        assert!(worst <= 2f64.powi(-6), "worst {worst:e}");
+        assert!(
+            plain_worst > 1.0,
+            "the whole-unit planes alone: {plain_worst:e}"
+        );
+    }
+
     #[test]
     fn planes_interpolate_exactly_at_vertices() {
         let (o, h) = (ONE as i32, ONE as i32 / 2);
@@ -1023,15 +1232,18 @@ mod tests {
             },
         ];
         let mut p = Planes::ZERO;
-        assert!(planes(&t, &mut p));
-        let f = |i, j, k: usize| (p.at(i, j)[k] + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION;
+        assert!(planes(&t, &mut p, true));
+        let f = |i, j, k: usize| match k {
+            0 => (p.at(i, j).depth + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION,
+            _ => p.at(i, j).values[k] as i64,
+        };
         assert_eq!(f(0, 0, 0), 1000);
         assert_eq!(f(10, 0, 0), 2000);
         assert_eq!(f(0, 20, 0), 3000);
         assert_eq!(f(5, 10, 0), 2500);
         // A difference of 2^30 along y: within the documented 2^-29 of it (2 units) plus the
-        // final rounding.
-        assert!((f(0, 20, 1) - (1 << 30)).abs() <= 3, "{}", f(0, 20, 1));
+        // rounding of plane 1 to whole units, half a unit a step (20 steps and the base).
+        assert!((f(0, 20, 1) - (1 << 30)).abs() <= 13, "{}", f(0, 20, 1));
         assert_eq!(f(10, 0, 1), 5);
     }
 }

@@ -8,8 +8,8 @@ use crate::fixmath::{bit_length, div_i128, div_u64_u32, mul_u32_wide, mul_wide};
 use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{
-    centre_box, fill_triangle, planes, screen_area, signed_area, small_runs, Pixel, PixelBox,
-    Planes, RasterVertex, Spans, PLANE_FRACTION,
+    centre_box, chunk, fill_triangle, planes, screen_area, signed_area, small_runs, Acc, Pixel,
+    PixelBox, Planes, RasterVertex, Spans, PLANE_FRACTION,
 };
 use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
@@ -33,8 +33,10 @@ pub use stream::{row_group_shift, BakedRows};
 /// at that corner.
 pub const DEPTH_ONE: i64 = 1 << 30;
 
-/// Bits of the per-triangle perspective weight `d / 2^s` (below 2^15).
-const WEIGHT_BITS: u32 = 15;
+/// Bits of the per-triangle perspective weight `d / 2^s` (below 2^14), and the fixed weight of
+/// an affine attribute (2^14): an attribute value (at most 2^16 in magnitude) times either is at
+/// most 2^30, which the planes' `i32` values need (see `raster`).
+const WEIGHT_BITS: u32 = 14;
 
 /// A scene in core types.
 #[derive(Clone, Copy, Debug)]
@@ -498,8 +500,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     }
                 };
                 let corners = attrs.corners(self, idx, shades);
-                let scale = self.attribute_values(&mut rv, &corners, depth, A::AFFINE_SLACK);
-                self.fill(&rv, &band, width, scale, sink, &mut scratch, small);
+                let (scale, deep) =
+                    self.attribute_values(&mut rv, &corners, depth, A::AFFINE_SLACK);
+                self.fill(&rv, &band, width, scale, sink, &mut scratch, (small, deep));
                 continue;
             }
             // Corners from the vertex cache carry no camera coordinates nor, maybe, shading
@@ -564,7 +567,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
         let (rv, z, attrs_k) = (&mut rv[..n], &z[..n], &attrs_k[..n]);
         let depth = depth_values(rv, z);
-        let scale = self.attribute_values(rv, attrs_k, depth, A::AFFINE_SLACK);
+        let (scale, deep) = self.attribute_values(rv, attrs_k, depth, A::AFFINE_SLACK);
         // Culling by the polygon's orientation on screen (its area is the fan's sum).
         let fan = |i: usize| [rv[0], rv[i], rv[i + 1]];
         if self.options.culling == Culling::BackFaces {
@@ -574,7 +577,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             }
         }
         for i in 1..rv.len() - 1 {
-            self.fill(&fan(i), band, width, scale, sink, scratch, false);
+            self.fill(&fan(i), band, width, scale, sink, scratch, (false, deep));
         }
     }
 
@@ -589,31 +592,37 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         attrs: &[[i32; K]],
         depth: DepthValues,
         slack: [u32; K],
-    ) -> Scale {
+    ) -> (Scale, bool) {
         // Attributes times the perspective weight d / 2^s, rounded: the weight keeps its
-        // fraction. With s = bitlen(d_max) - 15, d / 2^s < 2^15 and |a| <= 2^16, so every
-        // value is below 2^31; the pixel divides by the depth plane (see `fragment`).
+        // fraction. With s = bitlen(d_max) - 14, d / 2^s < 2^14 and |a| <= 2^16, so every
+        // value is at most 2^30; the pixel divides by the depth plane (see `fragment`). An
+        // affine attribute is weighted by 2^14 alike.
         let s = bit_length(depth.max as u64).saturating_sub(WEIGHT_BITS);
         let all = self.options.precision == Precision::Affine;
-        let flat = !all && nearly_flat(attrs, depth.max - depth.min, depth.min, slack);
+        // Weighted attributes (every one but with `Precision::Affine`) whose corners' weights are
+        // more than 2^DEEP_BITS apart: chunked spans (see `raster::chunk`), all attributes
+        // weighted.
+        let deep = !all && depth.max >> DEEP_BITS > depth.min;
+        let flat = !all && !deep && nearly_flat(attrs, depth.max - depth.min, depth.min, slack);
         for (r, a) in rv.iter_mut().zip(attrs) {
-            // s <= 16 (d_max <= 2^30) and d < 2^(s + 15): dd = d 2^(16 - s) is below 2^31.
-            let dd = r.values[0] << (16 - s);
+            // s <= 17 (d_max <= 2^30) and d < 2^(s + 14): dd = d 2^(17 - s) is below 2^31.
+            let dd = r.values[0] << (17 - s);
             for k in 0..K {
                 r.values[1 + k] = if all || (flat && slack[k] > 0) {
-                    a[k] // screen-space affine: the attribute itself
+                    a[k] << WEIGHT_BITS // screen-space affine: the attribute times 2^14
                 } else {
-                    // round(a d / 2^s) = floor((a dd + 2^15) / 2^16): a constant shift.
+                    // round(a d / 2^s) = floor((a dd + 2^16) / 2^17): a constant shift.
                     let aw = mul_wide(a[k], dd); // < 2^47
-                    ((aw + (1 << 15)) >> 16) as i32
+                    ((aw + (1 << 16)) >> 17) as i32
                 };
             }
         }
-        Scale {
+        let scale = Scale {
             depth_exp: depth.exp,
-            weight_shift: s,
+            value_shift: 22 - s,
             affine: all || flat,
-        }
+        };
+        (scale, deep)
     }
 
     /// Fills one triangle of the band through its planes, made into the band's `scratch` (kept
@@ -631,23 +640,27 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         scale: Scale,
         sink: &mut impl Sink<N>,
         scratch: &mut Scratch<N>,
-        small: bool,
+        (small, deep): (bool, bool),
     ) {
         let Scratch { planes: p, spans } = scratch;
-        if !planes(t, p) {
+        if !planes(t, p, deep) {
             return;
         }
+        let flush = |sink: &mut _, spans: &Spans| match deep {
+            false => draw_spans(sink, p, spans, scale),
+            true => draw_chunks(sink, p, spans, scale),
+        };
         if !small {
             spans.clear();
             fill_triangle(t, band.clone(), width as Pixel, |j, i0, i1| {
                 if let Err(span) = spans.push((j, i0, i1)) {
-                    draw_spans(sink, p, spans, scale);
+                    flush(sink, spans);
                     spans.clear();
                     let _ = spans.push(span); // room again
                 }
             });
         }
-        draw_spans(sink, p, spans, scale);
+        flush(sink, spans);
     }
 }
 
@@ -668,6 +681,49 @@ fn draw_spans<const N: usize>(
 ) {
     for &(j, i0, i1) in spans.as_slice() {
         sink.span(planes, j, i0, i1, scale);
+    }
+}
+
+/// [`draw_spans`] for a deep triangle (corners' weights more than 2^[`DEEP_BITS`] apart, every
+/// attribute weighted): each span in chunks (see `raster::chunk`), each with its own planes
+/// and scale. Rare (triangles reaching near the eye), so out of line, with the chunk's planes
+/// on its own stack (288 bytes for Phong).
+#[cold]
+#[inline(never)]
+fn draw_chunks<const N: usize>(
+    sink: &mut impl Sink<N>,
+    planes: &Planes<N>,
+    spans: &Spans,
+    scale: Scale,
+) {
+    let mut part = Planes::ZERO;
+    for &span in spans.as_slice() {
+        draw_chunked_span(sink, planes, span, scale, &mut part);
+    }
+}
+
+/// One span of [`draw_chunks`] (out of line, so that the loop over spans is not unrolled
+/// around it).
+#[inline(never)]
+fn draw_chunked_span<const N: usize>(
+    sink: &mut impl Sink<N>,
+    planes: &Planes<N>,
+    (j, i0, i1): (Pixel, Pixel, Pixel),
+    scale: Scale,
+    part: &mut Planes<N>,
+) {
+    let mut i = i0;
+    while i < i1 {
+        // The triangle's own weight shift s: its value shift is 22 - s.
+        let (end, g) = chunk(planes, (i, j), i1, 22 - scale.value_shift, part);
+        let mut one = Spans::EMPTY;
+        let _ = one.push((j, i, end));
+        let scale = Scale {
+            value_shift: scale.value_shift + g,
+            ..scale
+        };
+        draw_spans(sink, part, &one, scale);
+        i = end;
     }
 }
 
@@ -830,16 +886,14 @@ impl<C: PixelColor + From<Rgb888>, D: Depth> Target<'_, C, D> {
         // rows and columns were clipped to the band: the index is in bounds.
         let row = (j - self.rows.start) as usize * self.width;
         for i in i0 as usize..i1 as usize {
-            let d = D::key(acc[0], scale.depth_exp, &self.range);
+            let d = D::key(acc.depth, scale.depth_exp, &self.range);
             let slot = row + i;
             if d > self.depth[slot] {
                 self.depth[slot] = d;
                 let [r, g, b] = fragment.shade(&acc, &ray, scale);
                 self.colors[slot] = C::from(Rgb888::new(r, g, b));
             }
-            for k in 0..N {
-                acc[k] = acc[k].wrapping_add(planes.step_x[k]);
-            }
+            acc.step_x(planes);
             fragment.step(&mut ray);
         }
     }
@@ -852,19 +906,25 @@ trait Fragment<const N: usize> {
     type Ray;
     fn start(&self, i: Pixel, j: Pixel) -> Self::Ray;
     fn step(&self, ray: &mut Self::Ray);
-    fn shade(&self, acc: &[i64; N], ray: &Self::Ray, scale: Scale) -> [u8; 3];
+    fn shade(&self, acc: &Acc<N>, ray: &Self::Ray, scale: Scale) -> [u8; 3];
 }
 
 /// How a triangle's planes are scaled: the depth plane is `2^30 2^depth_exp / z`, and each
-/// attribute plane is the attribute times `d / 2^weight_shift`, or (`affine`) the attribute
-/// itself: every attribute with `Precision::Affine`, else those with a nonzero
-/// [`Attributes::AFFINE_SLACK`].
+/// attribute plane, in units of `2^-g`, is the attribute times `d / 2^s` (`value_shift` is
+/// `22 + g - s`, in [5, 46]), or (`affine`) the attribute times 2^14: every attribute with
+/// `Precision::Affine`, else those with a nonzero [`Attributes::AFFINE_SLACK`]. `g` is 0 but in
+/// a deep triangle's chunks (see [`draw_chunks`]), whose attributes are all weighted.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Scale {
     pub depth_exp: u32,
-    pub weight_shift: u32,
+    pub value_shift: u32,
     pub affine: bool,
 }
+
+/// A triangle whose corners' depth values differ by more than a factor of 2^4 is drawn in
+/// chunks (see `raster::chunk`): elsewhere the `i32` planes lose at most `D 2^(4 - 31)` of a
+/// triangle's largest value at `D` steps from its origin, `2^-12` across the guard band.
+const DEEP_BITS: u32 = 4;
 
 /// Whether screen-space affine interpolation of each attribute `k` of `attrs` with a nonzero
 /// `slack[k]` is within `slack[k] / 2` units of the perspective-correct one at every pixel of a
@@ -912,7 +972,7 @@ impl Fragment<4> for Gouraud {
     #[inline]
     fn step(&self, _: &mut ()) {}
     #[inline]
-    fn shade(&self, acc: &[i64; 4], _: &(), scale: Scale) -> [u8; 3] {
+    fn shade(&self, acc: &Acc<4>, _: &(), scale: Scale) -> [u8; 3] {
         fragment::gouraud(acc, scale)
     }
 }
@@ -944,7 +1004,7 @@ impl Fragment<7> for Phong<'_> {
     // of the loop, and LLVM would otherwise call one shared copy per pixel (host Phong 13 %
     // more instructions).
     #[inline(always)]
-    fn shade(&self, acc: &[i64; 7], ray: &[i64; 2], scale: Scale) -> [u8; 3] {
+    fn shade(&self, acc: &Acc<7>, ray: &[i64; 2], scale: Scale) -> [u8; 3] {
         fragment::phong(
             acc,
             *ray,

@@ -3,7 +3,7 @@
 //! the lit colour for Gouraud, the normal in camera axes for Phong.
 
 use crate::camera::{Camera, Projection};
-use crate::fixmath::{normalize_q15, shl_u64, Divisor};
+use crate::fixmath::{normalize_q15_wide, shl_u64, Divisor};
 use crate::light::LightModel;
 use crate::normals::normal_q15;
 use crate::scene::{Color, Normal, Position};
@@ -135,30 +135,11 @@ impl ProjectedVertex {
     };
 }
 
-/// Shifts a 64-bit vector right (the same amount for every component) until it fits in 31 bits.
-/// Directions are kept; magnitudes lose only low bits.
-#[inline]
-pub(crate) fn fit_i32(v: [i64; 3]) -> [i32; 3] {
-    // Already within 31 bits (the common case, `|c| < 2^31`): nothing to shift. Tested on the
-    // words, a few 32-bit operations where a 64-bit magnitude takes several (Cortex-M): the
-    // high word is the low word's sign, and the low word is not -2^31.
-    let within = |c: i64| {
-        let lo = c as i32;
-        (c >> 32) as i32 == lo >> 31 && lo != i32::MIN
-    };
-    if v.iter().all(|&c| within(c)) {
-        return v.map(|c| c as i32);
-    }
-    let m = v.iter().map(|c| c.unsigned_abs()).max().unwrap_or(0);
-    let sh = crate::fixmath::bit_length(m).saturating_sub(31);
-    v.map(|c| (c >> sh) as i32)
-}
-
 /// Unit vector from `p` toward `target` (Q1.15), or zero when they coincide.
 #[inline]
 pub(crate) fn direction(p: Position, target: [i64; 3]) -> [i32; 3] {
     let d = [0, 1, 2].map(|k| target[k] - p[k] as i64); // |.| < 2^61
-    normalize_q15(fit_i32(d)).unwrap_or([0; 3])
+    normalize_q15_wide(d, true).unwrap_or([0; 3])
 }
 
 /// The light formula at one vertex (its position, normal and colour).
@@ -209,45 +190,13 @@ pub(crate) fn project_vertex(
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "streaming"))] // only streaming frames have a vertex cache
 mod tests {
     use super::*;
-
-    /// The word test of `fit_i32` is `|c| < 2^31`, at both ends of that range, beyond them and
-    /// over random values of every magnitude; and what does not fit is shifted into 31 bits.
-    #[test]
-    fn fit_i32_tests_the_magnitude() {
-        let mut next = crate::fixmath::xorshift(0x1f83_d9ab_5be0_cd19);
-        let ends = [
-            0i64,
-            1,
-            -1,
-            (1 << 31) - 1,
-            1 << 31,
-            -(1 << 31) + 1,
-            -(1 << 31),
-            i64::MAX,
-            i64::MIN,
-        ];
-        let random = (0..200_000).map(|_| (next() as i64) >> (next() % 64));
-        for c in ends.into_iter().chain(random) {
-            let fits = c.unsigned_abs() < 1 << 31;
-            let got = fit_i32([c, 0, 0]);
-            if fits {
-                assert_eq!(got, [c as i32, 0, 0], "{c}");
-            } else {
-                assert!(
-                    got[0].unsigned_abs() < 1 << 31 && got[0] != 0,
-                    "{c} -> {got:?}"
-                );
-            }
-        }
-    }
 
     /// A slot gives back every field an unclipped triangle reads, at the ends of their ranges,
     /// keeps a shading attribute only once it is given and only if it fits, and keeps nothing for
     /// a vertex that needs clipping.
-    #[cfg(feature = "streaming")] // only streaming frames have a vertex cache
     #[test]
     fn slots_keep_what_unclipped_triangles_read() {
         let big = 1 << 17;
