@@ -113,6 +113,61 @@ fn triangles_crossing_the_near_plane_are_clipped() {
     both_within("near-plane floor", &s);
 }
 
+/// Triangles in front of the eye whose far corners lie 5 10^5 times deeper than their near
+/// ones, none reaching the near plane: a floor of two long triangles from just below the eye to
+/// far away, coloured from corner to corner, and a wall along it. Their attribute planes are
+/// drawn in chunks (see `raster::chunk`), which keep the far pixels as exact as the near ones:
+/// at most 2 levels off. (From whole-unit planes alone, anchored at a near corner, Phong was
+/// measured 10 levels off at most, mean 0.146; with the chunks 1 level, mean 0.0125.)
+#[test]
+fn deep_triangles_in_front_of_the_eye() {
+    let mut s = empty_scene([128, 96]);
+    s.eye = [0.0, 0.05, 0.0];
+    s.lookat = [0.0, 0.0, -1.0];
+    s.sensor = [1.0, 0.75];
+    s.focal = 0.5;
+    s.lights[0].position = [0.5, 2.0, -3.0];
+    s.ks = 0.5;
+    s.n = 8.0;
+    let (near, far) = (-2e-4, -100.0);
+    let floor = [
+        [-0.2, 0.0, near],
+        [0.2, 0.0, near],
+        [60.0, 0.0, far],
+        [-60.0, 0.0, far],
+    ];
+    let colors = [
+        [0.9, 0.2, 0.1],
+        [0.1, 0.9, 0.2],
+        [0.2, 0.1, 0.9],
+        [0.9, 0.9, 0.1],
+    ];
+    for tri in [[0, 1, 2], [0, 2, 3]] {
+        let base = s.positions.len() as u32;
+        for k in tri {
+            s.positions.push(floor[k]);
+            s.colors.push(colors[k]);
+        }
+        s.triangles.push([base, base + 1, base + 2]);
+    }
+    add_quad(
+        &mut s,
+        [
+            [0.03, 0.0, near],
+            [0.03, 0.2, near],
+            [0.03, 0.2, far],
+            [0.03, 0.0, far],
+        ],
+        [0.6, 0.7, 0.8],
+    );
+    assert!(covered(&s) > 128 * 40);
+    both_within("deep triangles", &s);
+    for shading in SHADERS {
+        let e = figures("deep triangles", &s, opts(shading, Components::ALL));
+        assert!(e.max <= 2 && e.mean <= 0.05, "{shading:?}: {e:?}");
+    }
+}
+
 #[test]
 fn triangles_wholly_behind_the_camera_draw_nothing() {
     let mut s = empty_scene([32, 32]);
