@@ -177,7 +177,7 @@ mod store {
 
 /// Rows of a band on the microbit, with a 16-bit depth buffer (`BandDepth`). 11 rows (colour
 /// 5 280 bytes, depth 5 280) and 64 vertex cache slots (1 792) are what fits its 16 KiB next to
-/// the render's own stack on the course scene, 336 bytes to spare (Phong). Measured there
+/// the render's own stack on the course scene, 480 bytes to spare (Phong). Measured there
 /// (Phong, with 24-byte slots): 11 rows took 8.7 % fewer instructions than 7 rows with 32-bit
 /// depth, which is what fitted before, 12 rows with 32 slots 5 % more than 11 with 64, and 10
 /// rows with 128 slots 0.4 % fewer, with 72 bytes left (too few for a stack). The course scene gives the same
