@@ -39,8 +39,9 @@ fn divide<const N: usize, const M: usize>(acc: &Acc<N>, ks: [usize; M], scale: S
     };
     let sh = e + scale.value_shift;
     ks.map(|k| {
-        // v 2^s / (D / 2^24) = v (2^(46 + e) / D) / 2^(22 + e - s); v r below 2^48 (2^63 where
-        // x < 2^29), and the quotient, clamped to 2^16 (full light), fits u32.
+        // (v / 2^g) 2^s / (D / 2^24) = v (2^(46 + e) / D) / 2^(e + 22 + g - s); v r below 2^48
+        // (2^63 where x < 2^29), and the quotient, clamped to 2^16 (no attribute is larger),
+        // fits u32.
         let v = acc.values[k].max(0) as u32;
         (shr_i64(mul_u32_wide(v, r) as i64, sh) as u64).min(1 << 16) as u32
     })
@@ -132,8 +133,8 @@ pub(crate) fn phong(
 
 /// The unit direction to the eye at a span's first pixel, for the fast precisions: its view
 /// ray `(X, Y)` (Q.28) as `-(X, Y, 1)` (`|X|, |Y| < 2^48` in the guard band), normalized from
-/// the table's nearest piece. Out of line: the
-/// per-pixel loop keeps its own copy for the default precision.
+/// the table's nearest piece. Out of line: the per-pixel loop keeps its own copy for the
+/// default precision.
 #[inline(never)]
 pub(crate) fn span_view(ray: [i64; 2]) -> [i32; 3] {
     normalize_q15_wide([-ray[0], -ray[1], -(1 << RAY_FRACTION)], false).unwrap_or([0; 3])

@@ -57,7 +57,9 @@
 //!   distance), so surfaces closer than one level may tie, and the one drawn first keeps the
 //!   pixel.
 //! - Phong rebuilds each pixel's point from its view ray and depth; perspective weights keep
-//!   their fraction through the attribute planes.
+//!   their fraction through the attribute planes, which are stepped in 32-bit whole units (a
+//!   triangle whose corners' `1/z` differ more than 16 times in chunks scaled to its depth, so
+//!   that its far pixels keep their precision).
 //!
 //! ## Cargo features
 //! - `gouraud` and `phong` (both default): the shadings built in. A firmware that draws one

@@ -134,11 +134,13 @@ const CHUNK: Pixel = 64;
 /// chunk's end. The chunk is at most [`CHUNK`] pixels long and its depth values (plane 0,
 /// positive at drawn pixels, `D` at `(i, j)` and stepping by `S`) differ by at most a factor of
 /// 2: `(n - 1) |S| <= D / 2`. An attribute value is at most 2^16 times the pixel's weight
-/// `D / 2^(24 + s)` (a convex combination of the corners' attributes times weights, each
-/// attribute at most 2^16), so below `2^(bitlen(T) - 8 - s)` with `T` the larger end's `D`:
-/// `g = 38 + s - bitlen(T)` (at most 24) keeps every value times 2^g below 2^30, and their
-/// rounding, half a unit a step, is at most `(n + 1) 2^-31` of that bound, which is at most
-/// twice the chunk's least weight times 2^16.
+/// `w = D / 2^(24 + s)` (a convex combination of the corners' attributes times weights, each
+/// attribute at most 2^16), so at most `B = 2^16 T / 2^(24 + s)`, below `2^(bitlen(T) - 8 - s)`,
+/// with `T` the larger end's `D`: `g = 38 + s - bitlen(T)` (at most 24) keeps every value times
+/// 2^g below 2^30. Rounding to units of `2^-g` adds half a unit for the base and each step,
+/// `(n + 1) 2^-(g + 1) <= (n + 1) 2^-30 B` at most, and every weight in the chunk is at least
+/// `T / 2^(25 + s) = B / 2^17`: an attribute within `(n + 1) 2^-13` units, below 2^-7 (tested
+/// by `chunks_keep_deep_triangles_exact`).
 #[cold]
 #[inline(never)]
 pub(crate) fn chunk<const N: usize>(
