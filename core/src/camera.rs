@@ -1,7 +1,7 @@
 //! Stage 2: the look-at camera and the pinhole projection.
 
 use crate::fixmath::{
-    div_i128, div_i64_u32, mul_i32_i16, mul_i64_i32, mul_wide, normalize_q30_i64, Divisor,
+    div_i128, div_i64_u32, mul_i32_i16, mul_i64_i16, mul_wide, normalize_q30_i64, Divisor,
 };
 use crate::scene::{Lens, Position, MAX_COORD, MAX_IMAGE_DIM};
 use crate::Error;
@@ -283,13 +283,15 @@ pub(crate) struct Rays {
 }
 
 impl Rays {
-    /// The ray through the centre of pixel `(i, j)`.
+    /// The ray through the centre of pixel `(i, j)` of the image.
     #[inline]
     pub(crate) fn at(&self, i: isize, j: isize) -> [i64; 2] {
-        // Pixels lie within the guard band: |i|, |j| < 2^16 fit i32.
+        // A pixel of the image: 0 <= i, j < MAX_IMAGE_DIM = 8192 fit i16 (one 16-bit factor
+        // costs a Cortex-M0 two fewer products than a 32-bit one).
+        const _: () = assert!(MAX_IMAGE_DIM as i32 <= i16::MAX as i32);
         [
-            self.origin[0] + mul_i64_i32(self.step[0], i as i32),
-            self.origin[1] - mul_i64_i32(self.step[1], j as i32),
+            self.origin[0] + mul_i64_i16(self.step[0], i as i16),
+            self.origin[1] - mul_i64_i16(self.step[1], j as i16),
         ]
     }
 
