@@ -113,6 +113,49 @@ pub fn add_triangle(scene: &mut SceneDesc, corners: [[f64; 3]; 3], color: [f64; 
     scene.triangles.push([base, base + 1, base + 2]);
 }
 
+/// Adds a quad `[a, b, c, d]` as two triangles.
+pub fn add_quad(scene: &mut SceneDesc, q: [[f64; 3]; 4], color: [f64; 3]) {
+    add_triangle(scene, [q[0], q[1], q[2]], color);
+    add_triangle(scene, [q[0], q[2], q[3]], color);
+}
+
+/// A floor running from far in front of the camera to behind it, 128 x 96: its near tiles cross
+/// the near plane (clipped) and reach much deeper than their nearest corners (deep, drawn in
+/// chunks), so it takes the renderer's rare paths.
+pub fn near_plane_floor() -> SceneDesc {
+    let mut s = empty_scene([128, 96]);
+    s.eye = [0.0, 1.0, 0.0];
+    s.lookat = [0.0, 0.8, -1.0];
+    s.sensor = [1.0, 0.75];
+    s.focal = 0.6;
+    s.lights[0].position = [0.0, 3.0, -4.0];
+    s.ks = 0.5;
+    s.n = 8.0;
+    // 8 x 8 tiles from z = +6 (behind) to z = -30 (in front).
+    for i in 0..8 {
+        for j in 0..8 {
+            let x0 = -8.0 + 2.0 * i as f64;
+            let z0 = 6.0 - 4.5 * j as f64;
+            let c = if (i + j) % 2 == 0 {
+                [0.9, 0.8, 0.6]
+            } else {
+                [0.4, 0.5, 0.8]
+            };
+            add_quad(
+                &mut s,
+                [
+                    [x0, 0.0, z0],
+                    [x0 + 2.0, 0.0, z0],
+                    [x0 + 2.0, 0.0, z0 - 4.5],
+                    [x0, 0.0, z0 - 4.5],
+                ],
+                c,
+            );
+        }
+    }
+    s
+}
+
 /// Adds a UV sphere (smooth, closed) of radius `r` at `centre`.
 pub fn add_sphere(scene: &mut SceneDesc, centre: [f64; 3], r: f64, color: [f64; 3]) {
     let (nlat, nlon) = (16u32, 24u32);

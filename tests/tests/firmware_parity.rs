@@ -1,8 +1,10 @@
 //! Firmware parity: the course scene, baked, rendered by `tests/firmware` on emulated Cortex-M3
 //! (mps2-an385, full frames at 240x240 and 512x512) and Cortex-M0 (microbit, 16 KiB RAM,
 //! 240x240 in 11-row bands, 16-bit depth), both shaders, gives exactly the hash the host core
-//! gives. Prints one line per configuration with the instructions of one frame (QEMU plugin
-//! `../shared/tools/qemu-insncount`) and the firmware's section sizes.
+//! gives; and so does the near-plane floor (`fixshade_tests::near_plane_floor`, 128x96), whose
+//! clipped and deep triangles take the renderer's rare paths (128-bit clipping, chunked spans)
+//! on both chips. Prints one line per configuration with the instructions of one frame (QEMU
+//! plugin `../shared/tools/qemu-insncount`) and the firmware's section sizes.
 //!
 //! Runs when `qemu-system-arm`, the thumb targets and the shared scene are present; skips with
 //! a notice otherwise, or fails when `FIXSHADE_REQUIRE_FIRMWARE=1`.
@@ -173,25 +175,37 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         .status()
         .unwrap();
     assert!(built.success(), "building the QEMU plugin failed");
-    let desc = fixshade::load::load_scene(&npz).unwrap();
+    let course = fixshade::load::load_scene(&npz).unwrap();
+    // The scenes by name: the course scene at a size, or the near-plane floor.
+    let scene = |name: &str| match name {
+        "floor" => fixshade_tests::near_plane_floor(),
+        _ => {
+            let size = if name == "h3_512" { 512 } else { 240 };
+            let mut d = course.clone();
+            d.image = [size, size];
+            d
+        }
+    };
     let configs = [
-        ("cortex-m3", "phong", 240, "full"),
-        ("cortex-m3", "gouraud", 240, "full"),
-        ("cortex-m3", "phong", 512, "full"),
-        ("cortex-m3", "gouraud", 512, "full"),
-        ("cortex-m0", "phong", 240, "band:11"),
-        ("cortex-m0", "gouraud", 240, "band:11"),
+        ("cortex-m3", "phong", "h3_240", "full"),
+        ("cortex-m3", "gouraud", "h3_240", "full"),
+        ("cortex-m3", "phong", "h3_512", "full"),
+        ("cortex-m3", "gouraud", "h3_512", "full"),
+        ("cortex-m0", "phong", "h3_240", "band:11"),
+        ("cortex-m0", "gouraud", "h3_240", "band:11"),
+        ("cortex-m3", "phong", "floor", "full"),
+        ("cortex-m3", "gouraud", "floor", "full"),
+        ("cortex-m0", "phong", "floor", "band:11"),
+        ("cortex-m0", "gouraud", "floor", "band:11"),
     ];
     let mut failures = Vec::new();
-    for (cpu, shader, size, mode) in configs {
-        let mut d = desc.clone();
-        d.image = [size, size];
-        let baked = work.join(format!("h3_{size}.rs"));
+    for (cpu, shader, name, mode) in configs {
+        let d = scene(name);
+        let baked = work.join(format!("{name}.rs"));
         if !baked.exists() {
             std::fs::write(
                 &baked,
-                fixshade::bake::bake(&d, "h3.npz", fixshade_core::Precision::Default, M0_BAND)
-                    .unwrap(),
+                fixshade::bake::bake(&d, name, fixshade_core::Precision::Default, M0_BAND).unwrap(),
             )
             .unwrap();
         }
@@ -210,7 +224,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
                 false,
             )
         };
-        let target_dir = work.join(format!("target-{target}-{size}"));
+        let target_dir = work.join(format!("target-{target}-{name}"));
         let status = Command::new(env!("CARGO"))
             .current_dir(&fw)
             .args(["build", "--profile", profile, "--quiet", "--target", target])
@@ -229,7 +243,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
             .unwrap();
         assert!(
             status.success(),
-            "firmware build failed for {cpu} {shader} {size}"
+            "firmware build failed for {cpu} {shader} {name}"
         );
         let elf = target_dir
             .join(target)
@@ -256,7 +270,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         let line = text
             .lines()
             .find(|l| l.starts_with("firmware "))
-            .unwrap_or_else(|| panic!("no result from {cpu} {shader} {size}: {text}"));
+            .unwrap_or_else(|| panic!("no result from {cpu} {shader} {name}: {text}"));
         let hash = line
             .split("hash=")
             .nth(1)
@@ -299,7 +313,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
             _ if cpu != "cortex-m3" => {}
             Some(bytes) if bytes <= M3_CODE_BUDGET => {}
             Some(bytes) => failures.push(format!(
-                "{cpu} {shader} {size}x{size}: the core's code is {bytes} bytes, over the \
+                "{cpu} {shader} {name}: the core's code is {bytes} bytes, over the \
                  {M3_CODE_BUDGET}-byte budget"
             )),
             None => failures.push("llvm-objdump and llvm-symbolizer measure the code".into()),
@@ -312,7 +326,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         let want = host_hash(&d, shading, m0);
         if want != hash {
             failures.push(format!(
-                "{cpu} {shader} {size}x{size} {mode}: firmware {hash:016x}, host {want:016x}"
+                "{cpu} {shader} {name} {mode}: firmware {hash:016x}, host {want:016x}"
             ));
         }
     }

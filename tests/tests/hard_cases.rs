@@ -14,12 +14,6 @@ fn both_within(label: &str, scene: &SceneDesc) {
     }
 }
 
-/// A quad `[a, b, c, d]` as two triangles.
-fn add_quad(scene: &mut SceneDesc, q: [[f64; 3]; 4], color: [f64; 3]) {
-    add_triangle(scene, [q[0], q[1], q[2]], color);
-    add_triangle(scene, [q[0], q[2], q[3]], color);
-}
-
 fn covered(scene: &SceneDesc) -> usize {
     core_image(scene, opts(Shading::Phong, Components::ALL))
         .unwrap()
@@ -68,44 +62,9 @@ fn vertices_on_pixel_centres_and_pixel_edges() {
     both_within("on edges", &s);
 }
 
-/// A floor running from far in front of the camera to behind it.
-fn floor_scene() -> SceneDesc {
-    let mut s = empty_scene([128, 96]);
-    s.eye = [0.0, 1.0, 0.0];
-    s.lookat = [0.0, 0.8, -1.0];
-    s.sensor = [1.0, 0.75];
-    s.focal = 0.6;
-    s.lights[0].position = [0.0, 3.0, -4.0];
-    s.ks = 0.5;
-    s.n = 8.0;
-    // 8 x 8 tiles from z = +6 (behind) to z = -30 (in front).
-    for i in 0..8 {
-        for j in 0..8 {
-            let x0 = -8.0 + 2.0 * i as f64;
-            let z0 = 6.0 - 4.5 * j as f64;
-            let c = if (i + j) % 2 == 0 {
-                [0.9, 0.8, 0.6]
-            } else {
-                [0.4, 0.5, 0.8]
-            };
-            add_quad(
-                &mut s,
-                [
-                    [x0, 0.0, z0],
-                    [x0 + 2.0, 0.0, z0],
-                    [x0 + 2.0, 0.0, z0 - 4.5],
-                    [x0, 0.0, z0 - 4.5],
-                ],
-                c,
-            );
-        }
-    }
-    s
-}
-
 #[test]
 fn triangles_crossing_the_near_plane_are_clipped() {
-    let s = floor_scene();
+    let s = near_plane_floor();
     // The floor fills the lower part of the image: rows below the horizon are all covered.
     let img = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap();
     let last_row = &img.covered[95 * 128..96 * 128];
