@@ -537,6 +537,40 @@ pub fn mul_u32_wide_narrow(a: u32, b: u32) -> u64 {
     ((hi as u64) << 32) | ((u << 16) | (ll & 0xffff)) as u64
 }
 
+/// `min(floor(v r / 2^sh), 2^16)` for `v < 2^31` and `sh < 64`: the perspective division's last
+/// step (see `fragment`). The 64-bit product and shift where they are instructions;
+/// [`quotient_q16_narrow`] on ARMv6-M. The same value on every target.
+#[inline]
+pub fn quotient_q16(v: u32, r: u32, sh: u32) -> u32 {
+    #[cfg(not(armv6m))]
+    {
+        (mul_u32_wide(v, r) >> sh).min(1 << 16) as u32
+    }
+    #[cfg(armv6m)]
+    {
+        quotient_q16_narrow(v, r, sh)
+    }
+}
+
+/// [`quotient_q16`] in 32-bit arithmetic where `r` is in (2^16, 2^17] and `sh >= 16` (every
+/// pixel of the course scene), from two 32-bit products: with `r = 2^16 + r'` (`r' <= 2^16`) and
+/// `v = 2^16 vh + vl`, `v r = 2^16 A + B` for `A = v + vh r'` (below `2^31 + 2^31 - 2^16`) and
+/// `B = vl r'` (below 2^32), so `floor(v r / 2^sh) = floor((A + floor(B / 2^16)) / 2^(sh - 16))`,
+/// whose sum stays below 2^32 (`sh < 48` keeps the shift within the word). Elsewhere the 64-bit
+/// product (any target; tested against it).
+#[inline]
+pub fn quotient_q16_narrow(v: u32, r: u32, sh: u32) -> u32 {
+    if r > 1 << 16 && r <= 1 << 17 && (16..48).contains(&sh) && v < 1 << 31 {
+        let rp = r - (1 << 16);
+        let a = v + (v >> 16) * rp;
+        let b = (v & 0xffff) * rp;
+        ((a + (b >> 16)) >> (sh - 16)).min(1 << 16)
+    } else {
+        // v r below 2^63: non-negative as i64.
+        (shr_i64(mul_u32_wide_narrow(v, r) as i64, sh) as u64).min(1 << 16) as u32
+    }
+}
+
 /// `n / d` for `i128`, truncating like `/` (`d` nonzero, `n` not `i128::MIN`), out of line: the
 /// native division on 64-bit targets, [`div_i128_narrow`] on 32-bit ones. Those have no 128-bit
 /// division routine, so the compiler writes a whole long division inline at each `/` (about
@@ -1210,6 +1244,50 @@ mod tests {
         }
         std::println!("normalize_q15_wide worst error {worst} units of 2^-15");
         assert!(worst <= 3.0, "worst {worst}");
+    }
+
+    /// The 32-bit quotient path is the 64-bit product's, for random factors of every size and
+    /// the ends of its range (r at 2^16, 2^16 + 1 and 2^17, v near 2^31, shifts 0 to 63).
+    #[test]
+    fn quotient_q16_narrow_is_the_wide_product() {
+        let mut next = xorshift(0x3c6e_f372_fe94_f82bu64);
+        let want = |v: u32, r: u32, sh: u32| ((v as u64 * r as u64) >> sh).min(1 << 16) as u32;
+        let ends_v = [0, 1, 0xffff, 0x1_0000, (1 << 31) - 1, (1 << 30) + 12345];
+        let ends_r = [
+            0,
+            1,
+            1 << 16,
+            (1 << 16) + 1,
+            (1 << 17) - 1,
+            1 << 17,
+            (1 << 17) + 1,
+            u32::MAX,
+        ];
+        for &v in &ends_v {
+            for &r in &ends_r {
+                for sh in 0..64 {
+                    assert_eq!(
+                        quotient_q16_narrow(v, r, sh),
+                        want(v, r, sh),
+                        "{v} {r} {sh}"
+                    );
+                }
+            }
+        }
+        for _ in 0..1_000_000 {
+            let v = (next() as u32) >> (1 + next() % 31);
+            let r = match next() % 2 {
+                0 => (1 << 16) + 1 + (next() % (1 << 16)) as u32,
+                _ => next() as u32 >> (next() % 32),
+            };
+            let sh = (next() % 64) as u32;
+            assert_eq!(
+                quotient_q16_narrow(v, r, sh),
+                want(v, r, sh),
+                "{v} {r} {sh}"
+            );
+            assert_eq!(quotient_q16(v, r, sh), want(v, r, sh), "{v} {r} {sh}");
+        }
     }
 
     /// The division-free reciprocal is the division's quotient for every divisor it takes, with

@@ -7,7 +7,7 @@
 //! intensities are divided by `d / 2^s` (or 2^14).
 
 use crate::camera::RAY_FRACTION;
-use crate::fixmath::{mul_u32_wide, mul_wide, normalize_q15_steps, normalize_q15_wide, shr_i64};
+use crate::fixmath::{mul_wide, normalize_q15_steps, normalize_q15_wide, quotient_q16, shr_i64};
 use crate::light::{to_u8, LightModel};
 use crate::raster::{Acc, PLANE_FRACTION};
 use crate::render::Scale;
@@ -42,8 +42,7 @@ fn divide<const N: usize, const M: usize>(acc: &Acc<N>, ks: [usize; M], scale: S
         // (v / 2^g) 2^s / (D / 2^24) = v (2^(46 + e) / D) / 2^(e + 22 + g - s); v r below 2^48
         // (2^63 where x < 2^29), and the quotient, clamped to 2^16 (no attribute is larger),
         // fits u32.
-        let v = acc.values[k].max(0) as u32;
-        (shr_i64(mul_u32_wide(v, r) as i64, sh) as u64).min(1 << 16) as u32
+        quotient_q16(acc.values[k].max(0) as u32, r, sh)
     })
 }
 
