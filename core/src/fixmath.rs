@@ -552,8 +552,10 @@ pub fn quotient_q16(v: u32, r: u32, sh: u32) -> u32 {
     }
 }
 
-/// [`quotient_q16`] in 32-bit arithmetic where `r` is in (2^16, 2^17] and `sh >= 16` (every
-/// pixel of the course scene), from two 32-bit products: with `r = 2^16 + r'` (`r' <= 2^16`) and
+/// [`quotient_q16`] in 32-bit arithmetic where `r` is in (2^16, 2^17] and `sh >= 16` (the
+/// perspective division's reciprocal and shift wherever the depth accumulator is at least 2^29
+/// and the pixel's weight `d / 2^s` at least 1/2; it is at least 2^13 at a triangle's nearest
+/// corner), from two 32-bit products: with `r = 2^16 + r'` (`r' <= 2^16`) and
 /// `v = 2^16 vh + vl`, `v r = 2^16 A + B` for `A = v + vh r'` (below `2^31 + 2^31 - 2^16`) and
 /// `B = vl r'` (below 2^32), so `floor(v r / 2^sh) = floor((A + floor(B / 2^16)) / 2^(sh - 16))`,
 /// whose sum stays below 2^32 (`sh < 48` keeps the shift within the word). Elsewhere the 64-bit
