@@ -74,7 +74,8 @@ pub(crate) struct Planes<const N: usize> {
 }
 
 /// The planes' values at one pixel: the depth plane in Q.24 (below 2^55 and positive at a drawn
-/// pixel) and planes `1..N` in whole units (`values[0]` unused).
+/// pixel) and planes `1..N` in whole units, or units of `2^-g` in a deep triangle's chunk (see
+/// [`chunk`]); below 2^31 in magnitude at a drawn pixel either way (`values[0]` unused).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Acc<const N: usize> {
     pub depth: i64,
