@@ -102,13 +102,13 @@ pub(crate) fn phong(
     } else {
         span_view.get()
     };
-    // d = 2^30 2^exp / z, at most 2^30 (plus rounding) and positive at a drawn pixel.
-    let d = (acc.depth >> PLANE_FRACTION).max(1);
+    // d = 2^30 2^exp / z, at most 2^30 (plus rounding) and positive at a drawn pixel: below
+    // 2^31 (the planes' error bound), so it fits i32.
+    let d = ((acc.depth >> PLANE_FRACTION) as i32).max(1);
     let to_light = |light: &crate::light::FrameLight| {
         // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61.
         let sh = light.cam_exp - 2 - exp as i32;
-        // d is below 2^31 at a drawn pixel (the planes' error bound), so it fits i32.
-        let ld = light.cam.map(|c| mul_wide(c, d as i32));
+        let ld = light.cam.map(|c| mul_wide(c, d));
         let to_light = if sh >= 0 {
             // The light term dominates: scale the ray down instead (|.| < 2^61).
             let s = sh.min(63) as u32;
@@ -127,7 +127,7 @@ pub(crate) fn phong(
         };
         unit_wide(to_light)
     };
-    model.intensity_with(n, v, color, to_light).map(to_u8)
+    model.intensity_with(n, true, v, color, to_light).map(to_u8)
 }
 
 /// The unit direction to the eye at a span's first pixel, for the fast precisions: its view

@@ -96,19 +96,24 @@ impl LightModel {
     #[cfg(test)]
     pub fn intensity(&self, n: [i32; 3], v: [i32; 3], l: &[[i32; 3]], color: [u32; 3]) -> [u32; 3] {
         let mut next = l.iter();
-        self.intensity_with(n, v, color, |_| next.next().copied().unwrap_or([0; 3]))
+        self.intensity_with(n, false, v, color, |_| {
+            next.next().copied().unwrap_or([0; 3])
+        })
     }
 
     /// `I` per channel in Q16, clamped to [0, 1], at a point with unit normal `n`, unit
     /// direction `v` to the eye and colour `color` (`U4F12` bits), with `to_light(light)` the unit
     /// direction to each light, made as the sum reaches it (no array of them to fill first). A
     /// zero `n` or a zero direction (a light at the point) gives no diffuse or specular light
-    /// from that light; a zero `v` gives no specular light. Always inlined (one copy per
-    /// caller's `to_light`), as the Phong fragment is.
+    /// from that light; a zero `v` gives no specular light. `unit_normal` says that `n` is a
+    /// unit vector from `normalize_q15` (or zero), as the Phong fragment's is: its cosines then
+    /// take 32-bit arithmetic on 32-bit targets. Always inlined (one copy per caller's
+    /// `to_light`), as the Phong fragment is.
     #[inline(always)]
     pub fn intensity_with(
         &self,
         n: [i32; 3],
+        unit_normal: bool,
         v: [i32; 3],
         color: [u32; 3],
         mut to_light: impl FnMut(&FrameLight) -> [i32; 3],
@@ -119,13 +124,18 @@ impl LightModel {
         const SUM_MAX: u32 = 1 << 28;
         let mut sum = [0u32; 3];
 
-        // Cosines clamp to [-1, 1] (Q2.30): a no-op for unit vectors, and it keeps a caller's
-        // non-unit normals (I2F14 allows up to 2 per component) from overflowing below. `v` and
-        // each `l` are unit vectors (or zero) from `normalize_q15`, so on ARMv6-M, whose 64-bit
-        // products take four 16-bit ones, their dot products with a vector of components up to
-        // 2^15 (every unit normal) take 32-bit arithmetic: the same values (measured: 3 % fewer
-        // instructions there; on a Cortex-M3 the test costs more than it saves).
-        let small = cfg!(armv6m) && n.iter().all(|c| c.unsigned_abs() <= 1 << 15);
+        // Cosines clamp to [-1, 1] (Q2.30): it keeps a unit vector's rounding (a length up to
+        // 1 + 2^-13) and a caller's non-unit normals (I2F14 allows up to 2 per component) from
+        // overflowing below. `v` and each `l` are unit vectors (or zero) from `normalize_q15`,
+        // so their dot products with a vector of components up to 2^15 (every unit normal, and
+        // each other) take 32-bit arithmetic, `dot_small`: the same values. Measured, that is
+        // the fewest instructions for `l.v` on every target, and for `n` with the others on
+        // 32-bit targets, where a 64-bit clamp takes 19 instructions (Cortex-M3 Phong 2.5 %
+        // fewer), but not on x86-64 (host Phong 0.9 % more). A normal not known to be a unit
+        // vector is tested for it on ARMv6-M alone, whose 64-bit products take four 16-bit
+        // ones (3 % fewer instructions there; on a Cortex-M3 the test costs more than it saves).
+        let small = (unit_normal && cfg!(target_pointer_width = "32"))
+            || (cfg!(armv6m) && n.iter().all(|c| c.unsigned_abs() <= 1 << 15));
         let cos = |a: [i32; 3], b: [i32; 3], small: bool| {
             if small {
                 // Clamped in 32 bits, where the value is: the same result.
@@ -146,7 +156,7 @@ impl LightModel {
             let mut t = mul_u32_wide(self.kd as u32, nl); // kd < 2^32: below 2^62
             if self.ks > 0 {
                 // R.V = 2 (N.L)(N.V) - L.V, Q2.30: the product is at most 2^61.
-                let rv = (mul_wide(nl as i32, nv as i32) >> 29) - cos(l, v, cfg!(armv6m));
+                let rv = (mul_wide(nl as i32, nv as i32) >> 29) - cos(l, v, true);
                 let rv = rv.clamp(0, 1 << 30) as u32;
                 let spec = powi_q30(rv, self.n);
                 t += mul_u32_wide(self.ks as u32, spec); // two terms below 2^62

@@ -154,7 +154,7 @@ pub(crate) fn light_vertex(
     let color = c.map(|c| c.to_bits() as u32);
     // Q16 in [0, 2^16]: fits i32.
     model
-        .intensity_with(normal_q15(n), v, color, |light| {
+        .intensity_with(normal_q15(n), false, v, color, |light| {
             direction(p, light.position)
         })
         .map(|c| c as i32)
