@@ -9,7 +9,7 @@ use crate::fragment;
 use crate::light::LightModel;
 use crate::raster::{
     centre_box, chunk, fill_triangle, planes, screen_area, signed_area, small_runs, Acc, Pixel,
-    PixelBox, Planes, RasterVertex, Spans, PLANE_FRACTION,
+    Planes, RasterVertex, Spans, PLANE_FRACTION,
 };
 use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
@@ -470,13 +470,16 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     continue;
                 }
                 let (d, depth) = corner_depths(&pv);
-                if area.is_small() {
-                    // Hidden already (a back face behind the front drawn first, say): see
-                    // `Sink::hidden` for why the bound holds every fragment's key.
-                    // depth.max <= 2^30, so the bound is below 2^31 and the accumulator below
-                    // 2^55, where every depth format's key is monotonic.
-                    let bound = depth.max + ((depth.max - depth.min) >> 8) + 16;
-                    if sink.hidden(&area, (bound as i64) << PLANE_FRACTION, depth.exp) {
+                // Hidden already (a back face behind the front drawn first, say): see
+                // `Sink::hidden` for why the bound holds every fragment's key. depth.max <=
+                // 2^30, so the bound is below 2^31 and the accumulator below 2^55, where every
+                // depth format's key is monotonic.
+                let bound = area.is_small().then(|| {
+                    ((depth.max + ((depth.max - depth.min) >> 8) + 16) as i64) << PLANE_FRACTION
+                });
+                if let Some(bound) = bound {
+                    let (rows, cols) = (area.rows.clone(), area.cols.clone());
+                    if sink.hidden(rows.map(|j| (j, cols.start, cols.end)), bound, depth.exp) {
                         continue;
                     }
                 }
@@ -489,7 +492,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 // A small triangle's covered spans, from its edge functions (see `small_runs`):
                 // one that covers no pixel centre is done before any setup.
                 let small = small_runs(&screen, det, &area, &mut scratch.spans);
-                if small && scratch.spans.as_slice().is_empty() {
+                let spans = scratch.spans.as_slice();
+                if small
+                    && (spans.is_empty()
+                        || bound.is_some_and(|b| sink.hidden(spans.iter().copied(), b, depth.exp)))
+                {
                     continue;
                 }
                 let shades = match self.vertices {
@@ -800,18 +807,24 @@ trait Sink<const N: usize> {
     /// A run of pixels `i0..i1` of row `j`, with the triangle's planes and their scale.
     fn span(&mut self, planes: &Planes<N>, j: Pixel, i0: Pixel, i1: Pixel, scale: Scale);
 
-    /// Whether every pixel of `area` already holds a depth key of at least the key of depth
-    /// accumulator `bound` on a triangle of depth exponent `exp`, so that no fragment with a
-    /// key up to it can pass there and the triangle can be skipped.
+    /// Whether every pixel of the runs `(j, i0, i1)` (pixels `i0..i1` of row `j`, in the band)
+    /// already holds a depth key of at least the key of depth accumulator `bound` on a triangle
+    /// of depth exponent `exp`, so that no fragment with a key up to it can pass there and the
+    /// triangle can be skipped.
     ///
-    /// `draw` asks this for small unclipped triangles (see [`PixelBox::is_small`]) with `bound`
-    /// the accumulator of `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its
-    /// corners' convex combination (at most `d_max`) up to the planes' error (see
-    /// `raster::planes`): below `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per step from the
-    /// origin (at most 66 steps here) plus 2^-12, for any shape (slivers take the exact path),
-    /// far inside the margin. Either format's key never decreases as the value grows, so the
-    /// skip changes no pixel.
-    fn hidden(&self, _area: &PixelBox, _bound: i64, _exp: u32) -> bool {
+    /// `draw` asks this for small unclipped triangles (see `raster::PixelBox::is_small`), over their
+    /// pixel box and then over their covered spans, with `bound` the accumulator of
+    /// `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its corners' convex
+    /// combination (at most `d_max`) up to the planes' error (see `raster::planes`): below
+    /// `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per step from the origin (at most 66 steps
+    /// here) plus 2^-12, for any shape (slivers take the exact path), far inside the margin.
+    /// Either format's key never decreases as the value grows, so the skip changes no pixel.
+    fn hidden(
+        &self,
+        _runs: impl Iterator<Item = (Pixel, Pixel, Pixel)>,
+        _bound: i64,
+        _exp: u32,
+    ) -> bool {
         false
     }
 }
@@ -831,12 +844,17 @@ impl<const N: usize, C: PixelColor + From<Rgb888>, D: Depth, F: Fragment<N>> Sin
     }
 
     #[inline]
-    fn hidden(&self, area: &PixelBox, bound: i64, exp: u32) -> bool {
+    fn hidden(
+        &self,
+        mut runs: impl Iterator<Item = (Pixel, Pixel, Pixel)>,
+        bound: i64,
+        exp: u32,
+    ) -> bool {
         let t = &self.target;
         let key = D::key(bound, exp, &t.range);
-        area.rows.clone().all(|j| {
+        runs.all(|(j, i0, i1)| {
             let row = (j - t.rows.start) as usize * t.width;
-            t.depth[row + area.cols.start as usize..row + area.cols.end as usize]
+            t.depth[row + i0 as usize..row + i1 as usize]
                 .iter()
                 .all(|&d| d >= key)
         })
@@ -1146,6 +1164,156 @@ mod tests {
             built,
             cfg!(feature = "gouraud") as i32 + cfg!(feature = "phong") as i32
         );
+    }
+
+    /// Forwards a band's spans to `inner`, and its hidden tests too where `skip` (else none is
+    /// skipped), counting the triangles skipped.
+    struct Skips<'s, S> {
+        inner: &'s mut S,
+        skip: bool,
+        skipped: Cell<usize>,
+    }
+
+    impl<const N: usize, S: Sink<N>> Sink<N> for Skips<'_, S> {
+        fn span(&mut self, planes: &Planes<N>, j: Pixel, i0: Pixel, i1: Pixel, scale: Scale) {
+            self.inner.span(planes, j, i0, i1, scale);
+        }
+
+        fn hidden(
+            &self,
+            runs: impl Iterator<Item = (Pixel, Pixel, Pixel)>,
+            bound: i64,
+            exp: u32,
+        ) -> bool {
+            let hidden = self.skip && self.inner.hidden(runs, bound, exp);
+            self.skipped.set(self.skipped.get() + hidden as usize);
+            hidden
+        }
+    }
+
+    /// The hidden test changes no pixel, and skips hidden triangles both on their pixel box
+    /// and, where the box reaches past what hides them, on their covered spans. A near square
+    /// covers the left half of a 32 x 32 image; behind it, each row has a small triangle well
+    /// inside the square (its box is hidden) and one at the square's edge that covers a pixel
+    /// under the square while its box also holds a background pixel beyond it (only its span
+    /// is hidden). Drawn front to back, all 64 are skipped, and the image is the one drawn with
+    /// no skip. On the right, a slope from near to far is drawn before a small triangle of
+    /// another colour whose far corner lies behind the slope but whose covered pixel lies in
+    /// front of it: a bound from its far corner would skip it.
+    #[test]
+    #[cfg(feature = "gouraud")]
+    fn hidden_skips_change_no_pixel() {
+        use crate::camera::DEFAULT_NEAR;
+        use fixed::types::{I2F14, U16F16, U4F12};
+        const W: usize = 32;
+        // Camera axes: eye at the origin looking along +z with y up, so camera x is -x.
+        // A point at pixel (px, py) and depth z (focal 1, a 1 x 1 sensor).
+        let at = |px: f64, py: f64, z: f64| {
+            let (x, y) = ((px / W as f64 - 0.5) * z, (0.5 - py / W as f64) * z);
+            [-x as i32, y as i32, z as i32]
+        };
+        let (near, far) = (1.0e6, 2.0e6);
+        let mut positions = std::vec![
+            at(0.0, 0.0, near),
+            at(16.0, 0.0, near),
+            at(16.0, 32.0, near),
+            at(0.0, 32.0, near),
+        ];
+        let mut triangles = std::vec![[0u16, 1, 2], [0, 2, 3]];
+        for row in 0..W {
+            let y = row as f64;
+            // Inside: centre (4.5, y + 0.5) alone. At the edge: centre (15.5, y + 0.5) is
+            // covered, (16.5, y + 0.5) is in the box but not the triangle.
+            for (x0, x1) in [(4.2, 5.8), (14.6, 16.8)] {
+                let k = positions.len() as u16;
+                positions.extend([at(x0, y, far), at(x1, y, far), at(x0, y + 0.9, far)]);
+                triangles.push([k, k + 1, k + 2]);
+            }
+        }
+        // The slope: 1/z linear across the screen from z = 1e6 at x = 20 to 3e6 at x = 32.
+        let k = positions.len() as u16;
+        positions.extend([
+            at(20.0, 0.0, near),
+            at(32.0, 0.0, 3.0e6),
+            at(32.0, 32.0, 3.0e6),
+            at(20.0, 32.0, near),
+        ]);
+        triangles.extend([[k, k + 1, k + 2], [k, k + 2, k + 3]]);
+        let mut colors = std::vec![[U4F12::ONE; 3]; positions.len()];
+        // In front of it at row 8: the centre (27.5, 8.5) alone, at z 1.47e6 against the
+        // slope's 1.71e6, with its far corner at 3.5e6.
+        let k = positions.len() as u16;
+        positions.extend([at(27.2, 8.0, 1.3e6), at(28.8, 8.0, 3.5e6), at(27.2, 8.9, 1.3e6)]);
+        triangles.push([k, k + 1, k + 2]);
+        colors.extend([[U4F12::from_num(0.5); 3]; 3]);
+        let toward_eye = [I2F14::ZERO, I2F14::ZERO, -I2F14::ONE];
+        let normals = std::vec![toward_eye; positions.len()];
+        let mesh = Mesh::new(&positions, &normals, &colors, &triangles).unwrap();
+        let one = U16F16::ONE;
+        let scene = Scene {
+            mesh,
+            camera: Camera::look_at([0, 0, 0], [0, 0, 1000], [0, 1000, 0], DEFAULT_NEAR).unwrap(),
+            lens: Lens {
+                focal: one,
+                sensor_width: one,
+                sensor_height: one,
+            },
+            lights: &[crate::scene::Light {
+                position: [0, 0, 0],
+                intensity: [one; 3],
+            }],
+            material: Material {
+                ka: one,
+                kd: U16F16::from_num(0.25),
+                ks: U16F16::ZERO,
+                n: 1,
+                ambient: [U16F16::from_num(0.5); 3],
+            },
+            background: Rgb888::new(0, 0, 0),
+        };
+        let options = Options {
+            shading: Shading::Gouraud,
+            ..Options::default()
+        };
+        let mut scratch = std::vec![ProjectedVertex::default(); positions.len()];
+        let mut order = std::vec![0u64; triangles.len()];
+        let frame = Frame::new_sorted(&scene, options, W, W, &mut scratch, &mut order).unwrap();
+        let draw = |skip: bool| {
+            let (mut colors, mut depth) = ([Rgb888::new(0, 0, 0); W * W], [0u32; W * W]);
+            let mut target = Target {
+                colors: &mut colors,
+                depth: &mut depth,
+                range: <u32 as crate::depth::private::Key>::range(
+                    &scene.camera,
+                    scene.mesh.bounds(),
+                ),
+                width: W,
+                rows: 0..W as Pixel,
+            };
+            let mut shade = Shade {
+                target: &mut target,
+                fragment: &Gouraud,
+            };
+            let mut sink = Skips {
+                inner: &mut shade,
+                skip,
+                skipped: Cell::new(0),
+            };
+            frame.draw::<3, 4, _>(0..W as Pixel, GouraudAttrs, &mut sink, &mut []);
+            let skipped = sink.skipped.get();
+            (colors, skipped)
+        };
+        let (skipped, all) = (draw(true), draw(false));
+        assert_eq!(skipped.1, 2 * W, "triangles skipped");
+        assert_eq!(all.1, 0);
+        assert!(skipped.0 == all.0, "the skip changed pixels");
+        // Lit from the eye: the square, the gap beyond it, the slope, and the small triangle
+        // in front of it, darker (half the colour: I = 0.5 + 0.25 C cos).
+        let row = &skipped.0[W * 8..W * 9];
+        use embedded_graphics_core::pixelcolor::RgbColor;
+        let black = Rgb888::new(0, 0, 0);
+        assert!(row[15] != black && row[16] == black && row[26] != black, "{row:?}");
+        assert!(row[27].r() + 20 < row[26].r(), "{row:?}");
     }
 
     /// Where `nearly_flat` lets a triangle take its attributes affinely, affine and
