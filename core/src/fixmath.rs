@@ -105,19 +105,22 @@ pub const fn leading_zeros_u32_narrow(x: u32) -> u32 {
     n + 8 - BYTE_BITS[(x >> 24) as usize] as u32
 }
 
-/// Reciprocal square roots for [`normalize_q15`]: entry `j` is `2^15 / sqrt(x) - 2^15` rounded at
-/// `x = (128 + j) / 512`, the 385 knots that cut a mantissa's range [1/4, 1] into 384 equal
-/// pieces (so each entry is in [0, 2^15] and fits 16 bits). Between knots the root is within
-/// 1.2e-5 of the chord (`h^2 / 8 max |f''|` with `h = 1/512` and `f'' = 3/4 x^(-5/2) <= 24`).
-const RSQRT_KNOTS: [u16; 385] = {
-    let mut table = [0u16; 385];
-    let mut j = 0;
-    while j < 385 {
+/// Reciprocal square roots for [`normalize_q15`]: entry `k` (128 to 512) is
+/// `2^15 / sqrt(x) - 2^15` rounded at `x = k / 512`, the 385 knots that cut a mantissa's range
+/// [1/4, 1] into 384 equal pieces (so each entry is in [0, 2^15] and fits 16 bits). Between
+/// knots the root is within 1.2e-5 of the chord (`h^2 / 8 max |f''|` with `h = 1/512` and
+/// `f'' = 3/4 x^(-5/2) <= 24`). Entries 0 to 127 are unused: indexed by a mantissa's top nine
+/// bits directly, the table needs no offset and no bounds check (256 bytes of flash for two
+/// instructions a lookup).
+const RSQRT_KNOTS: [u16; 513] = {
+    let mut table = [0u16; 513];
+    let mut k = 128;
+    while k < 513 {
         // 2^15 sqrt(512 / k) = sqrt(2^39 / k), rounded: (floor(sqrt(4 a)) + 1) / 2 with
         // a = 2^39 / k.
-        let root = (((1u64 << 41) / (128 + j as u64)).isqrt() + 1) >> 1;
-        table[j] = (root - (1 << 15)) as u16;
-        j += 1;
+        let root = (((1u64 << 41) / k as u64).isqrt() + 1) >> 1;
+        table[k] = (root - (1 << 15)) as u16;
+        k += 1;
     }
     table
 };
@@ -221,15 +224,15 @@ fn unit_q15(w: [i32; 3], interpolated: bool) -> [i32; 3] {
     let f = (s < 1 << 30) as u32;
     // x in [2^30, 2^32).
     let x = s << (2 * f);
-    // Knot j = x / 2^23 - 128 (0..384) and the position past it, 16 bits (the middle when not
-    // interpolating).
-    let j = (x >> 23) as usize - 128;
+    // Knot k = x / 2^23 (128..512; below 512 for any u32, so k + 1 is in the table) and the
+    // position past it, 16 bits (the middle when not interpolating).
+    let k = (x >> 23) as usize;
     let frac = if interpolated {
         (x >> 7) & 0xffff
     } else {
         1 << 15
     };
-    let (lo, hi) = (RSQRT_KNOTS[j] as u32, RSQRT_KNOTS[j + 1] as u32);
+    let (lo, hi) = (RSQRT_KNOTS[k] as u32, RSQRT_KNOTS[k + 1] as u32);
     // The knots decrease by at most 254 a piece, so the product is below 2^24; y is in
     // [2^15, 2^16].
     let y = (1 << 15) + chord(lo, hi, frac, 16);
@@ -237,9 +240,9 @@ fn unit_q15(w: [i32; 3], interpolated: bool) -> [i32; 3] {
     // (y above that only where x is within 5e-5 of 2^30, a vector along an axis: one unit of
     // 2^-15 lost there); where f = 1, |w_i| < 2^15 and any y <= 2^16 fits.
     let y = y.min((1 << 16) - 2) as i32;
-    let sh = 16 - f;
-    let half = 1 << (sh - 1);
-    w.map(|c| (c * y + half) >> sh)
+    // Rounded half up: shifted by 16 - f with half of that added.
+    let half = (1 << 15) >> f;
+    w.map(|c| (c * y + half) >> (16 - f))
 }
 
 /// Normalizes a 64-bit vector (any components) to a unit vector in Q1.30, exactly rounded up to
