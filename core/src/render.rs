@@ -1243,7 +1243,11 @@ mod tests {
         // In front of it at row 8: the centre (27.5, 8.5) alone, at z 1.47e6 against the
         // slope's 1.71e6, with its far corner at 3.5e6.
         let k = positions.len() as u16;
-        positions.extend([at(27.2, 8.0, 1.3e6), at(28.8, 8.0, 3.5e6), at(27.2, 8.9, 1.3e6)]);
+        positions.extend([
+            at(27.2, 8.0, 1.3e6),
+            at(28.8, 8.0, 3.5e6),
+            at(27.2, 8.9, 1.3e6),
+        ]);
         triangles.push([k, k + 1, k + 2]);
         colors.extend([[U4F12::from_num(0.5); 3]; 3]);
         let toward_eye = [I2F14::ZERO, I2F14::ZERO, -I2F14::ONE];
@@ -1312,7 +1316,10 @@ mod tests {
         let row = &skipped.0[W * 8..W * 9];
         use embedded_graphics_core::pixelcolor::RgbColor;
         let black = Rgb888::new(0, 0, 0);
-        assert!(row[15] != black && row[16] == black && row[26] != black, "{row:?}");
+        assert!(
+            row[15] != black && row[16] == black && row[26] != black,
+            "{row:?}"
+        );
         assert!(row[27].r() + 20 < row[26].r(), "{row:?}");
     }
 
