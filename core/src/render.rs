@@ -901,15 +901,18 @@ impl<C: PixelColor + From<Rgb888>, D: Depth> Target<'_, C, D> {
     ) {
         let mut acc = planes.at(i0, j);
         let mut ray = fragment.start(i0, j);
-        // rows and columns were clipped to the band: the index is in bounds.
+        // Rows and columns were clipped to the band: the span is in bounds. Its pixels are
+        // taken as two slices, checked once a span rather than at each pixel.
         let row = (j - self.rows.start) as usize * self.width;
-        for i in i0 as usize..i1 as usize {
+        let pixels = row + i0 as usize..row + i1 as usize;
+        let depth = &mut self.depth[pixels.clone()];
+        let colors = &mut self.colors[pixels];
+        for (stored, color) in depth.iter_mut().zip(colors) {
             let d = D::key(acc.depth, scale.depth_exp, &self.range);
-            let slot = row + i;
-            if d > self.depth[slot] {
-                self.depth[slot] = d;
+            if d > *stored {
+                *stored = d;
                 let [r, g, b] = fragment.shade(&acc, &ray, scale);
-                self.colors[slot] = C::from(Rgb888::new(r, g, b));
+                *color = C::from(Rgb888::new(r, g, b));
             }
             acc.step_x(planes);
             fragment.step(&mut ray);
