@@ -490,7 +490,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     values: core::array::from_fn(|i| if i == 0 { d[k] } else { 0 }),
                 });
                 // A small triangle's covered spans, from its edge functions (see `small_runs`):
-                // one that covers no pixel centre is done before any setup.
+                // one that covers no pixel centre, or whose covered pixels all hide it (its box
+                // may also hold pixels beyond what hides it, at a silhouette), is done before
+                // any setup.
                 let small = small_runs(&screen, det, &area, &mut scratch.spans);
                 let spans = scratch.spans.as_slice();
                 if small
@@ -812,8 +814,8 @@ trait Sink<const N: usize> {
     /// of depth exponent `exp`, so that no fragment with a key up to it can pass there and the
     /// triangle can be skipped.
     ///
-    /// `draw` asks this for small unclipped triangles (see `raster::PixelBox::is_small`), over their
-    /// pixel box and then over their covered spans, with `bound` the accumulator of
+    /// `draw` asks this for small unclipped triangles (see `raster::PixelBox::is_small`), over
+    /// their pixel box and then over their covered spans, with `bound` the accumulator of
     /// `d_max + (d_max - d_min) / 256 + 16`. A fragment's depth value is its corners' convex
     /// combination (at most `d_max`) up to the planes' error (see `raster::planes`): below
     /// `(d_max - d_min) (2^-21 + 2^-30)` plus 2^-24 per step from the origin (at most 66 steps
