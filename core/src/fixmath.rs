@@ -319,6 +319,17 @@ pub fn powi_q30(x: u32, mut n: u32) -> u32 {
     acc
 }
 
+/// `floor(a b / 2^s)` for `s` in 31..=63 and `|a| < 2^30` (any `b`), from the 32 x 32-bit
+/// product's high word with no 64-bit shift: for `s = 31`, `a` is doubled first (`2 a` fits
+/// `i32`, and the product stays exact), so the high word of `(2 a) b` is `floor(a b / 2^31)`;
+/// for `s >= 32` the high word `floor(a b / 2^32)` is shifted by `s - 32` (a floor of a floor
+/// is the floor). The same value as `shr_i64(mul_wide(a, b), s)` (tested).
+#[inline]
+pub fn mul_shr_high(a: i32, b: i32, s: u32) -> i64 {
+    let (up, down) = (32u32.saturating_sub(s), s.saturating_sub(32));
+    ((mul_wide(a << up, b) >> 32) as i32 >> down) as i64
+}
+
 /// `a >> s` (arithmetic) for `s < 64`: the plain shift, or on ARMv6-M the same from 32-bit
 /// shifts of the two halves instead of the library's 64-bit shift call. The same value on every
 /// target.
@@ -950,6 +961,31 @@ pub(crate) fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
 mod tests {
     extern crate std;
     use super::*;
+
+    /// `mul_shr_high` is the 64-bit product shifted, for every shift it takes, at the ends of
+    /// its factors' ranges and over random ones.
+    #[test]
+    fn mul_shr_high_is_the_shifted_product() {
+        let mut next = xorshift(0x3c6e_f372_fe94_f82b);
+        let ends = [0, 1, -1, (1 << 30) - 1, -(1 << 30) + 1, 1 << 29, -(1 << 29)];
+        let others = [0, 1, -1, i32::MAX, i32::MIN, 1 << 30, -(1 << 30)];
+        for s in 31..=63 {
+            let randoms = (0..2000).map(|_| {
+                let a = ((next() as i32) >> 1).clamp(-(1 << 30) + 1, (1 << 30) - 1); // |a| < 2^30
+                (a, next() as i32)
+            });
+            let edges = ends
+                .iter()
+                .flat_map(|&a| others.iter().map(move |&b| (a, b)));
+            for (a, b) in edges.chain(randoms) {
+                assert_eq!(
+                    mul_shr_high(a, b, s),
+                    shr_i64(mul_wide(a, b), s),
+                    "{a} {b} {s}"
+                );
+            }
+        }
+    }
 
     /// The table-based leading-zero count (ARMv6-M) against the instruction: every single bit,
     /// every bit with all lower ones set, and random values.

@@ -7,7 +7,9 @@
 //! intensities are divided by `d / 2^s` (or 2^14).
 
 use crate::camera::RAY_FRACTION;
-use crate::fixmath::{mul_wide, normalize_q15_steps, normalize_q15_wide, quotient_q16, shr_i64};
+use crate::fixmath::{
+    mul_shr_high, mul_wide, normalize_q15_steps, normalize_q15_wide, quotient_q16, shr_i64,
+};
 use crate::light::{to_u8, LightModel};
 use crate::raster::{Acc, PLANE_FRACTION};
 use crate::render::Scale;
@@ -108,8 +110,9 @@ pub(crate) fn phong(
     let to_light = |light: &crate::light::FrameLight| {
         // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61.
         let sh = light.cam_exp - 2 - exp as i32;
-        let ld = light.cam.map(|c| mul_wide(c, d));
+        let ld = || light.cam.map(|c| mul_wide(c, d));
         let to_light = if sh >= 0 {
+            let ld = ld();
             // The light term dominates: scale the ray down instead (|.| < 2^61).
             let s = sh.min(63) as u32;
             [
@@ -117,8 +120,20 @@ pub(crate) fn phong(
                 ld[1] - shr_i64(ray[1], s),
                 ld[2] - shr_i64(ONE, s),
             ]
-        } else {
+        } else if sh <= -31 && cfg!(target_pointer_width = "32") {
+            // floor(cam d / 2^s) for s = -sh >= 31 (every pixel of the course scene: s = 31)
+            // from the product's high word, with no 64-bit shift (|cam| < 2^30): on 32-bit
+            // targets, where a 64-bit shift by a variable amount is a dozen instructions.
             let s = (-sh).min(63) as u32;
+            let high = |c: i32| mul_shr_high(c, d, s);
+            [
+                high(light.cam[0]) - ray[0],
+                high(light.cam[1]) - ray[1],
+                high(light.cam[2]) - ONE,
+            ]
+        } else {
+            // s >= 1: below 31 on 32-bit targets, any on 64-bit ones (one shift instruction).
+            let (ld, s) = (ld(), (-sh).min(63) as u32);
             [
                 shr_i64(ld[0], s) - ray[0],
                 shr_i64(ld[1], s) - ray[1],
