@@ -4,8 +4,12 @@
 //! Tolerance (random scenes have slivers, near-ties on edges and grazing light, so it is looser
 //! than the course scene's): of the pixels both images draw, at most 2% + 2 are outliers (a
 //! discontinuity, such as the `N.L > 0` edge or a depth tie, falling on either side of a pixel),
-//! and the others are within a mean error of 1 level; pixels only one image draws (a centre
-//! within rounding of an edge) at most 2% of the object pixels + 4.
+//! and the others are within a mean error of 1 level; pixels only one image draws at most 2% of
+//! the object pixels + 4, not counting those whose centre lies within 2^-11 pixel of a
+//! triangle's edge on screen, which the core's snapped corners may put on either side. A seen
+//! case: a sliver 0.06 pixel tall and 195 long across a 69 x 1 image, whose long edge runs
+//! within 4e-5 pixel of the row's centres at 12 pixels; the snapped corners move its crossing
+//! of the row past the image's end, and the core draws none of them.
 //!
 //! Pixels where the reference's two nearest surfaces lie within 2^-10 of each other's depth are
 //! ties and are not compared: which surface wins there is rounding (snapped corners move a
@@ -96,10 +100,9 @@ fn grazing(scene: &SceneDesc) -> bool {
     })
 }
 
-/// The least altitude on screen, in pixels, of a triangle that draws: every corner in front of
-/// the eye and a pixel centre of the image inside it (the contract's camera and pinhole, in
-/// f64). Infinite when none does.
-fn thinnest_on_screen(scene: &SceneDesc) -> f64 {
+/// Each triangle's corners on screen, in pixels (the contract's camera and pinhole, in f64), or
+/// `None` where a corner is not in front of the eye.
+fn on_screen(scene: &SceneDesc) -> Vec<Option<[[f64; 2]; 3]>> {
     type V = [f64; 3];
     let sub = |a: V, b: V| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let dot = |a: V, b: V| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -122,10 +125,20 @@ fn thinnest_on_screen(scene: &SceneDesc) -> f64 {
             ]
         })
     };
-    let len = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
-    let altitude = |t: &[u32; 3]| {
+    let corners = |t: &[u32; 3]| {
         let [a, b, c] = t.map(|i| screen(scene.positions[i as usize]));
-        let (a, b, c) = (a?, b?, c?);
+        Some([a?, b?, c?])
+    };
+    scene.triangles.iter().map(corners).collect()
+}
+
+/// The least altitude on screen, in pixels, of a triangle that draws: every corner in front of
+/// the eye and a pixel centre of the image inside it. Infinite when none does.
+fn thinnest_on_screen(scene: &SceneDesc) -> f64 {
+    let [w, h] = scene.image.map(|p| p as f64);
+    let len = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let altitude = |t: Option<[[f64; 2]; 3]>| {
+        let [a, b, c] = t?;
         let cross = |p: [f64; 2], q: [f64; 2], o: [f64; 2]| {
             (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
         };
@@ -147,11 +160,32 @@ fn thinnest_on_screen(scene: &SceneDesc) -> f64 {
         let longest = len(a, b).max(len(b, c)).max(len(c, a));
         draws.then(|| area2.abs() / longest)
     };
-    scene
-        .triangles
-        .iter()
+    on_screen(scene)
+        .into_iter()
         .filter_map(altitude)
         .fold(f64::INFINITY, f64::min)
+}
+
+/// Whether the point `p` lies within 2^-11 pixel of an edge of a triangle wholly in front of the
+/// eye (`tris` from [`on_screen`]): the core snaps corners to 1/4096 pixel, which moves each
+/// corner, and so every point of an edge, by at most 2^-12.5 pixel, so such a pixel centre may
+/// fall on the other side of the edge.
+fn near_an_edge(tris: &[Option<[[f64; 2]; 3]>], p: [f64; 2]) -> bool {
+    let distance = |a: [f64; 2], b: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let t = ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy);
+        let t = if t.is_finite() {
+            t.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a[0] + t * dx - p[0]).hypot(a[1] + t * dy - p[1])
+    };
+    tris.iter().flatten().any(|&[a, b, c]| {
+        [(a, b), (b, c), (c, a)]
+            .iter()
+            .any(|&(u, v)| distance(u, v) < 2f64.powi(-11))
+    })
 }
 
 fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
@@ -170,6 +204,9 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     let (b, gaps) =
         fixshade::reference_image_gaps(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
     let (mut both, mut one) = (0usize, 0usize);
+    let tris = on_screen(scene);
+    let width = scene.image[0];
+    let centre = |i: usize| [(i % width) as f64 + 0.5, (i / width) as f64 + 0.5];
     // Per pixel drawn by both: the largest channel difference and the sum over channels.
     let mut errors: Vec<(u32, u32)> = Vec::new();
     for (i, &gap) in gaps.iter().enumerate() {
@@ -182,6 +219,8 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
                 errors.push((d.clone().max().unwrap_or(0), d.sum()));
             }
             (false, false) => prop_assert_eq!(a.rgb[i], b.rgb[i], "background differs"),
+            // A centre within the snapping of an edge (see the module): either answer holds.
+            _ if near_an_edge(&tris, centre(i)) => {}
             _ => one += 1,
         }
     }
