@@ -108,13 +108,17 @@ pub(crate) fn phong(
     // 2^31 (the planes' error bound), so it fits i32.
     let d = ((acc.depth >> PLANE_FRACTION) as i32).max(1);
     let to_light = |light: &crate::light::FrameLight| {
-        // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61.
+        // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61. sh is in
+        // [-62, 30]: cam_exp is in [-30, 32] (`Camera::light_in_camera`: a light at least a grid
+        // unit from the eye has a rotated component of at least 2^29, so a bit length of at
+        // least 30, and every one is below 2^92; a light at the eye has 0) and exp in [0, 30]
+        // (the nearest corner's z is below 2^31), so every shift below is under 64.
         let sh = light.cam_exp - 2 - exp as i32;
         let ld = || light.cam.map(|c| mul_wide(c, d));
         let to_light = if sh >= 0 {
             let ld = ld();
             // The light term dominates: scale the ray down instead (|.| < 2^61).
-            let s = sh.min(63) as u32;
+            let s = sh as u32;
             [
                 ld[0] - shr_i64(ray[0], s),
                 ld[1] - shr_i64(ray[1], s),
@@ -124,7 +128,7 @@ pub(crate) fn phong(
             // floor(cam d / 2^s) for s = -sh >= 31 (every pixel of the course scene: s = 31)
             // from the product's high word, with no 64-bit shift (|cam| < 2^30): on 32-bit
             // targets, where a 64-bit shift by a variable amount is a dozen instructions.
-            let s = (-sh).min(63) as u32;
+            let s = (-sh) as u32;
             let high = |c: i32| mul_shr_high(c, d, s);
             [
                 high(light.cam[0]) - ray[0],
@@ -132,8 +136,8 @@ pub(crate) fn phong(
                 high(light.cam[2]) - ONE,
             ]
         } else {
-            // s >= 1: below 31 on 32-bit targets, any on 64-bit ones (one shift instruction).
-            let (ld, s) = (ld(), (-sh).min(63) as u32);
+            // s in 1..=62: below 31 on 32-bit targets (one shift instruction on 64-bit ones).
+            let (ld, s) = (ld(), (-sh) as u32);
             [
                 shr_i64(ld[0], s) - ray[0],
                 shr_i64(ld[1], s) - ray[1],
