@@ -1209,6 +1209,7 @@ mod tests {
     #[cfg(feature = "gouraud")]
     fn hidden_skips_change_no_pixel() {
         use crate::camera::DEFAULT_NEAR;
+        use embedded_graphics_core::pixelcolor::RgbColor;
         use fixed::types::{I2F14, U16F16, U4F12};
         const W: usize = 32;
         // Camera axes: eye at the origin looking along +z with y up, so camera x is -x.
@@ -1319,7 +1320,6 @@ mod tests {
         // Lit from the eye: the square, the gap beyond it, the slope, and the small triangle
         // in front of it, darker (half the colour: I = 0.5 + 0.25 C cos).
         let row = &skipped.0[W * 8..W * 9];
-        use embedded_graphics_core::pixelcolor::RgbColor;
         let black = Rgb888::new(0, 0, 0);
         assert!(
             row[15] != black && row[16] == black && row[26] != black,
