@@ -164,6 +164,27 @@ pub fn render_reference_gaps(
     (img, gaps)
 }
 
+/// The exponent `e` of the scene's largest coordinate (vertices and eye), `2^e <= |c| < 2^(e+1)`,
+/// 0 for an all-zero scene. Every point (vertices, eye, look-at point, lights, the near plane)
+/// is multiplied by `2^-e` before it becomes f32, so the mesh's coordinates are below 2 and its
+/// cross products neither overflow f32 (at 1e30, squared edges would be 1e60) nor vanish (at
+/// 1e-30). The image does not depend on the scale (rule 2 takes ratios, rules 6 and 7 unit
+/// vectors), and scaling by a power of two is exact in floating point: where nothing
+/// overflowed or underflowed, the pixels are the same as unscaled.
+fn unit_exponent(scene: &SceneDesc) -> i32 {
+    let largest = scene
+        .positions
+        .iter()
+        .chain([&scene.eye])
+        .flatten()
+        .fold(0.0f64, |m, c| m.max(c.abs()));
+    if largest > 0.0 && largest.is_finite() {
+        largest.log2().floor() as i32
+    } else {
+        0
+    }
+}
+
 /// The renderer: the image, each pixel's nearest depth and, with `track_second`, its
 /// second-nearest.
 fn render(
@@ -174,11 +195,15 @@ fn render(
 ) -> (RefImage, Vec<f32>, Option<Vec<f32>>) {
     let [w, h] = scene.image;
     let (wf, hf) = (w as f32, h as f32);
-    let positions: Vec<V3> = scene.positions.iter().map(|&p| f32s(p)).collect();
+    // Points in scene units times 2^-e (see `unit_exponent`): the same image at any scale.
+    let unit = 2f64.powi(-unit_exponent(scene));
+    let point = |p: [f64; 3]| f32s(p.map(|c| c * unit));
+    let near = near * unit;
+    let positions: Vec<V3> = scene.positions.iter().map(|&p| point(p)).collect();
     let colors: Vec<V3> = scene.colors.iter().map(|&c| f32s(c)).collect();
     let normals = vertex_normals(&positions, &scene.triangles);
-    let eye = f32s(scene.eye);
-    let f = normalize(sub(f32s(scene.lookat), eye));
+    let eye = point(scene.eye);
+    let f = normalize(sub(point(scene.lookat), eye));
     let up = f32s(scene.up);
     let u = normalize(sub(up, scale(f, dot(up, f))));
     let r = cross(f, u);
@@ -207,7 +232,7 @@ fn render(
         lights: scene
             .lights
             .iter()
-            .map(|l| (f32s(l.position), f32s(l.intensity)))
+            .map(|l| (point(l.position), f32s(l.intensity)))
             .collect(),
         eye,
     };

@@ -66,3 +66,27 @@ fn scale_window_with_sixteen_bit_depth() {
         }
     }
 }
+
+/// Far beyond the window: the built-in scene at 1e-30 and 1e30 of its size. Squared edges there
+/// leave f32's range (1e60 overflows it, 1e-60 vanishes), so the reference renders points
+/// scaled by a power of two; both renderers must still give the image of scale 1.
+#[test]
+fn scales_of_1e_minus30_and_1e30_render_the_same_image() {
+    let mut scene = fixshade::load::default_scene().unwrap();
+    scene.image = [128, 128];
+    for s in [1e-30, 1e30] {
+        let d = scaled(&scene, s);
+        for shading in SHADERS {
+            let o = opts(shading, fixshade_core::Components::ALL);
+            assert_within_tolerance(&format!("default x{s:e}"), &d, o);
+            let at_one = fixshade::reference_image(&scene, o).unwrap();
+            let at_s = fixshade::reference_image(&d, o).unwrap();
+            let st = fixshade::compare::compare(&at_s, &at_one);
+            println!(
+                "  reference x{s:e} {shading:?} vs x1: mean {:.4} max {}",
+                st.mean, st.max
+            );
+            assert!(st.within_tolerance(), "reference x{s:e} differs: {st:?}");
+        }
+    }
+}
