@@ -416,6 +416,18 @@ fn malformed_toml_files() {
             vec!["focal length"],
         ),
         (
+            // 16 pixels across a field of 0.02 degrees: 50 000 pixels per unit of x/z.
+            "narrowlens.toml",
+            SCENE.replace("focal = 1.0", "focal = 3125.0"),
+            vec!["focal * pixels / sensor", "32768"],
+        ),
+        (
+            // 16 pixels per 1000 units of x/z.
+            "widelens.toml",
+            SCENE.replace("sensor = [1.0, 1.0]", "sensor = [1000.0, 1.0]"),
+            vec!["focal * pixels / sensor", "1/16"],
+        ),
+        (
             "sensor.toml",
             SCENE.replace("sensor = [1.0, 1.0]", "sensor = [1.0, 0.0]"),
             vec!["sensor height"],
