@@ -1,5 +1,5 @@
-//! Random small scenes through the core (overflow checks on): no panic, no overflow, and the
-//! image within a stated tolerance of the f32 reference.
+//! Random small scenes through the core (overflow checks on), at scales from 1e-30 to 1e30: no
+//! panic, no overflow, and the image within a stated tolerance of the f32 reference.
 //!
 //! Tolerance (random scenes have slivers, near-ties on edges and grazing light, so it is looser
 //! than the course scene's): of the pixels both images draw, at most 2% + 2 are outliers (a
@@ -50,7 +50,7 @@ fn point(scale: f64) -> impl Strategy<Value = [f64; 3]> {
 
 prop_compose! {
     fn scene()(
-        exp in -6i32..7,
+        exp in -30i32..31,
         w in 1usize..96, h in 1usize..96,
         nv in 3usize..14,
         seed_tris in proptest::collection::vec((0usize..100, 0usize..100, 0usize..100), 1..24),
