@@ -171,21 +171,41 @@ fn with(key: &str, data: Vec<u8>) -> Arrays {
     v
 }
 
-#[test]
-fn the_valid_npz_renders() {
-    let d = dir("npz-ok");
-    write_npz(&d.join("ok.npz"), &valid_npz());
+/// Renders `arrays` as `DIR/NAME.npz` to `DIR/NAME.png` and returns the PNG's bytes.
+fn renders(d: &Path, name: &str, arrays: &Arrays) -> Vec<u8> {
+    let (npz, png) = (d.join(format!("{name}.npz")), d.join(format!("{name}.png")));
+    write_npz(&npz, arrays);
     let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
         .args([
             "render".as_ref(),
-            d.join("ok.npz").as_os_str(),
+            npz.as_os_str(),
             "-o".as_ref(),
-            d.join("ok.png").as_os_str(),
+            png.as_os_str(),
         ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(d.join("ok.png").exists());
+    std::fs::read(&png).unwrap()
+}
+
+#[test]
+fn the_valid_npz_renders() {
+    let d = dir("npz-ok");
+    let ok = renders(&d, "ok", &valid_npz());
+    // One light may also be given as its 3 values (shape (3,)), as numpy saves a single vector.
+    let mut one = valid_npz();
+    for e in &mut one {
+        match e.0.as_str() {
+            "light_positions" => e.1 = npy("<f8", "(3,)", &f8(&[0., 5., 5.])),
+            "light_intensities" => e.1 = npy("<f8", "(3,)", &f8(&[1., 1., 1.])),
+            _ => {}
+        }
+    }
+    assert_eq!(
+        renders(&d, "one", &one),
+        ok,
+        "a (3,) light renders as a (1, 3) one"
+    );
 }
 
 #[test]

@@ -251,8 +251,8 @@ pub fn load_npz(bytes: &[u8]) -> Result<SceneDesc, SceneError> {
     let n = scalar(need("n")?, "n")?;
     let lp = need("light_positions")?;
     let li = need("light_intensities")?;
-    let lp = rows3(&lp, "light_positions")?;
-    let li = rows3(&li, "light_intensities")?;
+    let lp = light_rows(&lp, "light_positions")?;
+    let li = light_rows(&li, "light_intensities")?;
     if lp.len() != li.len() {
         return err(format!(
             "{} light positions but {} light intensities",
@@ -334,6 +334,15 @@ fn rows3(a: &Array, key: &str) -> Result<Vec<[f64; 3]>, SceneError> {
         .chunks_exact(3)
         .map(|c| [c[0], c[1], c[2]])
         .collect())
+}
+
+/// The lights' rows: `L x 3`, or one light's 3 values (shape `(3,)`, as a scene with one light
+/// is often saved).
+fn light_rows(a: &Array, key: &str) -> Result<Vec<[f64; 3]>, SceneError> {
+    match a.shape.as_slice() {
+        [3] => Ok(vec![[a.values[0], a.values[1], a.values[2]]]),
+        _ => rows3(a, key),
+    }
 }
 
 #[cfg(test)]
