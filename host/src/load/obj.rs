@@ -26,6 +26,8 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
     let mut m = ObjMesh::default();
     // Face corners as written (1-based or negative), resolved when all vertices are known.
     let mut faces: Vec<(usize, [i64; 3])> = Vec::new();
+    // A byte-order mark (as some Windows tools write) would hide the first line's tag.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (n, line) in text.lines().enumerate() {
         let line_no = n + 1;
         let line = line.split('#').next().unwrap_or("").trim();
@@ -137,6 +139,13 @@ mod tests {
         assert_eq!(m.colors[0], [1.0, 0.0, 0.0]);
         assert_eq!(m.colors[1], DEFAULT_COLOR);
         assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 1, 2]]);
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let m = parse_obj("\u{feff}v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n").unwrap();
+        assert_eq!(m.positions.len(), 3);
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
     }
 
     #[test]
