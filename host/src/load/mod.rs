@@ -178,6 +178,7 @@ struct TomlMaterial {
     kd: f64,
     ks: f64,
     n: f64,
+    #[serde(default = "white")]
     ambient: [f64; 3],
 }
 
@@ -254,4 +255,22 @@ pub fn load_toml(
 pub fn scene_name(path: Option<&PathBuf>) -> String {
     path.map(|p| p.display().to_string())
         .unwrap_or_else(|| "built-in scene".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The smallest TOML scene: no lights, and the background and ambient light left white.
+    #[test]
+    fn toml_defaults_are_white() {
+        let text = "mesh = \"m.obj\"\n[camera]\neye = [0, 0, 5]\nlookat = [0, 0, 0]\n\
+                    up = [0, 1, 0]\nfocal = 1\nsensor = [1, 1]\n[image]\nwidth = 8\nheight = 8\n\
+                    [material]\nka = 0.5\nkd = 0.5\nks = 0\nn = 1\n";
+        let mesh = |_: &str| Ok("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".to_string());
+        let s = load_toml(text, &mesh).unwrap();
+        assert_eq!((s.ambient, s.background), ([1.0; 3], [1.0; 3]));
+        assert!(s.lights.is_empty());
+        assert_eq!(s.image, [8, 8]);
+    }
 }
