@@ -15,6 +15,52 @@
 //!
 //! [`Frame`] runs stage 3 once and stages 4-6 for any band of rows.
 //!
+//! ## A frame, start to end
+//! One red triangle facing the eye, lit from the eye's side, into a 16 x 16 buffer of the
+//! caller's (positions in grid units; the host crate picks the grid from a scene's bounds):
+//! ```
+//! use fixshade_core::fixed::types::{U16F16, U4F12};
+//! use fixshade_core::*;
+//!
+//! let positions = [[-1000, -1000, 0], [1000, -1000, 0], [0, 1000, 0]];
+//! let triangles = [[0u16, 1, 2]];
+//! let (mut normals, mut sums) = ([Normal::default(); 3], [[0i64; 3]; 3]);
+//! vertex_normals(&positions, &triangles, &mut normals, &mut sums)?;
+//! let colors = [[U4F12::ONE, U4F12::ZERO, U4F12::ZERO]; 3]; // red, U4F12 per channel
+//! let scene = Scene {
+//!     mesh: Mesh::new(&positions, &normals, &colors, &triangles)?,
+//!     camera: Camera::look_at([0, 0, 4000], [0, 0, 0], [0, 1, 0], DEFAULT_NEAR)?,
+//!     lens: Lens {
+//!         focal: U16F16::from_num(1),
+//!         sensor_width: U16F16::from_num(1),
+//!         sensor_height: U16F16::from_num(1),
+//!     },
+//!     lights: &[Light { position: [0, 0, 8000], intensity: [U16F16::ONE; 3] }],
+//!     material: Material {
+//!         ka: U16F16::from_num(0.1),
+//!         kd: U16F16::from_num(0.8),
+//!         ks: U16F16::ZERO,
+//!         n: 1,
+//!         ambient: [U16F16::ONE; 3],
+//!     },
+//!     background: Rgb888::BLUE,
+//! };
+//! // The vertex stage's scratch: one entry per vertex; then the colour and depth buffers.
+//! let mut scratch = [ProjectedVertex::default(); 3];
+//! let frame = Frame::new(&scene, Options::default(), 16, 16, &mut scratch)?;
+//! let (mut pixels, mut depth) = ([Rgb888::BLACK; 16 * 16], [0u32; 16 * 16]);
+//! frame.render(&mut pixels, &mut depth)?;
+//! // At pixel (8, 8) the light is 1.3 degrees off the normal: ka + kd cos = 0.8998 of full
+//! // red, and the ambient ka = 0.1 in every channel (rule 7 does not tint it). A corner is
+//! // background.
+//! assert_eq!(pixels[8 * 16 + 8], Rgb888::new(229, 26, 26));
+//! assert_eq!(pixels[0], Rgb888::BLUE);
+//! // A buffer of the wrong size is an error, not a panic.
+//! let short = frame.render(&mut pixels[..10], &mut depth);
+//! assert!(matches!(short, Err(Error::BufferSize { expected: 256, actual: 10, .. })));
+//! # Ok::<(), Error>(())
+//! ```
+//!
 //! ## Rendering contract
 //! 1. Camera: `f = normalize(lookat - eye)`, `u = normalize(up - (up.f) f)`, `r = f x u`.
 //!    Camera coordinates of `p`: `x = r.(p-eye)`, `y = u.(p-eye)`, `z = f.(p-eye)`; `z > 0` is
