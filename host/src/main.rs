@@ -331,6 +331,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             band,
         } => {
             let (_, pv) = fixshade::bench::precision_named(&precision)?;
+            check_band(band)?;
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, width, height)?;
             let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv, band)?;
@@ -348,6 +349,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             height,
             band,
         } => {
+            check_band(band)?;
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, width, height)?;
             print!("{}", fixshade::bake::info(&desc, band)?);
@@ -373,6 +375,9 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 return Err(SceneError(
                     "--frames and --threads must be at least 1".into(),
                 ));
+            }
+            if let Some(path) = &plot {
+                fixshade::bench::check_plot_path(path)?;
             }
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, width, height)?;
@@ -561,6 +566,15 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             Ok(())
         }
     }
+}
+
+/// A band height of `bake` and `info`: at least one row (one taller than the image is the
+/// whole image).
+fn check_band(band: usize) -> Result<(), SceneError> {
+    if band == 0 {
+        return Err(SceneError("--band 0: a band has at least one row".into()));
+    }
+    Ok(())
 }
 
 /// Overrides the image size, checked like a scene's own.

@@ -20,11 +20,20 @@ pub fn to_image(img: &RefImage) -> image::RgbImage {
     out
 }
 
-/// Writes `img` as PNG to `path` atomically.
+/// Writes `img` as PNG to `path` atomically. A name ending in another image format's extension
+/// (`.jpg`, say) is refused rather than given PNG data; a name with no extension is written.
 pub fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), SceneError> {
     let name = path
         .file_name()
         .ok_or_else(|| SceneError(format!("{}: not a file path", path.display())))?;
+    if let Some(ext) = path.extension() {
+        if !ext.eq_ignore_ascii_case("png") {
+            return Err(SceneError(format!(
+                "{}: images are written as PNG; name the file .png",
+                path.display()
+            )));
+        }
+    }
     let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
     let res = img
         .save_with_format(&tmp, image::ImageFormat::Png)

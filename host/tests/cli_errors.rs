@@ -521,6 +521,33 @@ fn other_bad_invocations() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("16 or 32 bits"));
+    // Output named for another format, and bands of no rows: one line each, nothing written.
+    let p = |f: &str| d.join(f).display().to_string();
+    let (jpg, plot, baked) = (p("x.jpg"), p("plot.png"), p("x.rs"));
+    let cases = [
+        (vec!["render", "-o", &jpg], "name the file .png"),
+        (
+            vec!["bench", "--precision", "all", "--plot", &plot],
+            "name the file .svg",
+        ),
+        (vec!["info", "--band", "0"], "--band 0"),
+        (vec!["bake", "--band", "0", "-o", &baked], "--band 0"),
+    ];
+    for (args, expect) in cases {
+        let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(expect) && err.lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+    for f in ["x.jpg", "plot.png", "x.rs"] {
+        assert!(!d.join(f).exists(), "{f} written despite the error");
+    }
 }
 
 /// `compare --depth-bits 16` renders the built-in scene through a 16-bit depth buffer within
