@@ -44,6 +44,15 @@ struct RenderOpts {
     /// depth range, half the RAM).
     #[arg(long, value_parser = depth_bits, default_value = "32")]
     depth_bits: DepthBits,
+    /// The core's precision configuration (default, fast, affine).
+    #[arg(long, default_value = "default")]
+    precision: String,
+    /// Image width (default: the scene's).
+    #[arg(long)]
+    width: Option<usize>,
+    /// Image height (default: the scene's).
+    #[arg(long)]
+    height: Option<usize>,
 }
 
 fn depth_bits(s: &str) -> Result<DepthBits, String> {
@@ -173,6 +182,15 @@ enum Command {
         /// Bits of the core's depth buffer entries: 32 or 16.
         #[arg(long, value_parser = depth_bits, default_value = "32")]
         depth_bits: DepthBits,
+        /// The core's precision configuration (default, fast, affine).
+        #[arg(long, default_value = "default")]
+        precision: String,
+        /// Image width (default: the scene's).
+        #[arg(long)]
+        width: Option<usize>,
+        /// Image height (default: the scene's).
+        #[arg(long)]
+        height: Option<usize>,
     },
 }
 
@@ -248,19 +266,24 @@ fn parse_components(s: &str) -> Result<Components, SceneError> {
     Ok(c)
 }
 
-fn options(o: &RenderOpts) -> Result<Options, SceneError> {
+fn options(
+    shader: ShaderArg,
+    light: &str,
+    cull: bool,
+    precision: Precision,
+) -> Result<Options, SceneError> {
     Ok(Options {
-        shading: match o.shader {
+        shading: match shader {
             ShaderArg::Phong => Shading::Phong,
             ShaderArg::Gouraud => Shading::Gouraud,
         },
-        components: parse_components(&o.light)?,
-        culling: if o.cull {
+        components: parse_components(light)?,
+        culling: if cull {
             Culling::BackFaces
         } else {
             Culling::None
         },
-        precision: Precision::Default,
+        precision,
     })
 }
 
@@ -281,8 +304,10 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             reference,
             figures,
         } => {
-            let desc = load(opts.scene.as_ref())?;
-            let base = options(&opts)?;
+            let (_, precision) = fixshade::bench::precision_named(&opts.precision)?;
+            let base = options(opts.shader, &opts.light, opts.cull, precision)?;
+            let mut desc = load(opts.scene.as_ref())?;
+            resize(&mut desc, opts.width, opts.height)?;
             let draw = |o: Options| {
                 if reference {
                     reference_image(&desc, o)
@@ -387,13 +412,8 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                         "--growth {what}: expected triangles or size"
                     )));
                 }
-                let o = options(&RenderOpts {
-                    scene: None,
-                    shader,
-                    light: light.clone(),
-                    cull,
-                    depth_bits,
-                })?;
+                let (_, pv) = fixshade::bench::precision_named(&precision)?;
+                let o = options(shader, &light, cull, pv)?;
                 println!(
                     "| {} | ms/frame | ns per {} |",
                     if what == "size" {
@@ -409,13 +429,8 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 }
                 return Ok(());
             }
-            let base = options(&RenderOpts {
-                scene: None,
-                shader,
-                light: light.clone(),
-                cull,
-                depth_bits,
-            })?;
+            // Each configuration sets its own precision (and, in a sweep, shading).
+            let base = options(shader, &light, cull, Precision::Default)?;
             let name = scene_name(scene.as_ref());
             let configs: Vec<(&str, Precision, &str, Shading)> = if precision == "all" {
                 fixshade::bench::PRECISIONS
@@ -509,8 +524,13 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             json,
             diff,
             depth_bits,
+            precision,
+            width,
+            height,
         } => {
-            let desc = load(scene.as_ref())?;
+            let (_, precision) = fixshade::bench::precision_named(&precision)?;
+            let mut desc = load(scene.as_ref())?;
+            resize(&mut desc, width, height)?;
             let shadings: Vec<(&str, Shading)> = match shader {
                 Some(ShaderArg::Phong) => vec![("phong", Shading::Phong)],
                 Some(ShaderArg::Gouraud) => vec![("gouraud", Shading::Gouraud)],
@@ -535,7 +555,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                         } else {
                             Culling::None
                         },
-                        precision: Precision::Default,
+                        precision,
                     };
                     let core = core_image_with_depth(&desc, o, depth_bits)?;
                     let reference = reference_image(&desc, o)?;

@@ -581,6 +581,48 @@ fn sixteen_bit_depth_from_the_command_line() {
     assert!(o.status.success() && out.contains("16-bit depth"), "{out}");
 }
 
+/// `render` and `compare` take the image size and the core's precision, as `bench` does.
+#[test]
+fn size_and_precision_from_the_command_line() {
+    let png = dir("size").join("small.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args([
+            "render",
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "--precision",
+            "fast",
+            "-o",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The PNG header's width and height (big-endian, after the signature and chunk header).
+    let bytes = std::fs::read(&png).unwrap();
+    let be = |k: usize| u32::from_be_bytes(bytes[k..k + 4].try_into().unwrap());
+    assert_eq!((be(16), be(20)), (40, 30));
+    let mean = |precision: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(["compare", "--json", "--shader", "phong", "--light", "all"])
+            .args(["--width", "96", "--height", "96", "--precision", precision])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let row = &v["results"][0];
+        assert!(row["object_pixels"].as_u64().unwrap() > 1000, "{row}");
+        row["mean"].as_f64().unwrap()
+    };
+    let (default, fast) = (mean("default"), mean("fast"));
+    assert!(
+        default < fast && fast < 0.5,
+        "default {default}, fast {fast}"
+    );
+}
+
 #[test]
 fn a_vertex_of_40000_triangles_renders() {
     // 40000 triangles around one vertex: its normal sum (Q1.30 per face, in i64) holds them,
