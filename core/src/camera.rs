@@ -144,13 +144,26 @@ pub const GUARD_BAND: i64 = 1 << 14;
 /// `px = (focal x / z + W/2) N / W`, `py = (H/2 - focal y / z) M / H`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Projection {
-    /// Pixels per unit of `x/z`, Q16.16 (`focal * N / W`), below 2^31.
-    kx: i64,
-    /// Pixels per unit of `y/z`, Q16.16.
-    ky: i64,
+    /// Pixels per unit of `x/z` (`focal * N / W`) in units of `2^-(16 - shift[0])`: Q16.16
+    /// where the shift is 0, and always below 2^31.
+    kx: i32,
+    /// Pixels per unit of `y/z` (`focal * M / H`), in units of `2^-(16 - shift[1])`.
+    ky: i32,
+    /// Fraction bits `kx` and `ky` give up (0 to [`K_SHIFT_MAX`]) to stay below 2^31: only a
+    /// narrow field of view (2^15 pixels per unit of `x/z` or more) has a shift.
+    shift: [u32; 2],
     width: u16,
     height: u16,
 }
+
+/// The most fraction bits a projection's scale gives up: `focal * pixels / sensor` is below
+/// 2^(15 + K_SHIFT_MAX) = 2^19 pixels per unit of `x/z` (a field of view of 0.9 degrees across
+/// 8192 pixels, 0.06 across 512). A pixel at depth `z` spans `z / k` grid units: at depth 2^28
+/// (a distant object, in a scene that fills its grid) at least 2^9, so the grid's rounding
+/// moves it by at most 2^-10 pixel there; its screen positions are rounded to 2^-8 pixel (2^t
+/// units of Q.12). The view rays keep their error (`Rays`: 2^-29 a pixel step, whatever the
+/// scale).
+pub const K_SHIFT_MAX: u32 = 4;
 
 impl Projection {
     /// Checks the lens and the image size (1..=`MAX_IMAGE_DIM` each way).
@@ -171,15 +184,24 @@ impl Projection {
             return Err(Error::BadLens);
         }
         // f < 2^32, pixels <= 2^13: (f * pixels) << 16 < 2^61.
-        let kx = ((f * width as u64) << 16) / sw;
-        let ky = ((f * height as u64) << 16) / sh;
-        // Below 1/16 pixel per unit of x/z the per-pixel ray (Q.28, see `ray`) could overflow.
-        if kx >= 1 << 31 || ky >= 1 << 31 || kx < 1 << 12 || ky < 1 << 12 {
-            return Err(Error::BadLens);
-        }
+        let scale = |pixels: usize, sensor: u64| -> Result<(i32, u32), Error> {
+            // k in Q16.16. Below 1/16 pixel per unit of x/z the per-pixel ray (Q.28, see
+            // `Rays`) could overflow; above 2^19, see `K_SHIFT_MAX`.
+            let k = ((f * pixels as u64) << 16) / sensor;
+            if !(1 << 12..1 << (31 + K_SHIFT_MAX)).contains(&k) {
+                return Err(Error::BadLens);
+            }
+            // t in 0..=K_SHIFT_MAX; the scale floored from the exact quotient, as k is: below
+            // 2^31.
+            let t = crate::fixmath::bit_length(k).saturating_sub(31);
+            Ok(((((f * pixels as u64) << (16 - t)) / sensor) as i32, t))
+        };
+        let (kx, tx) = scale(width, sw)?;
+        let (ky, ty) = scale(height, sh)?;
         Ok(Projection {
-            kx: kx as i64,
-            ky: ky as i64,
+            kx,
+            ky,
+            shift: [tx, ty],
             width: width as u16,
             height: height as u16,
         })
@@ -195,19 +217,24 @@ impl Projection {
     }
 
     /// The six clip-plane functions of a camera-space point, each `>= 0` inside: near
-    /// (`z - near`), then the guard band left, right, top, bottom (`G z ± k x` in Q16 pixels).
-    /// Every value is below 2^62 in magnitude (`k < 2^31`, coordinates below 2^30).
+    /// (`z - near`), then the guard band left, right, top, bottom (`G z ± k x`, in units of
+    /// 2^-(16 - t) pixels). Every value is below 2^62 in magnitude (`k` and the guard below
+    /// 2^31, coordinates below 2^30).
     #[inline]
     pub(crate) fn plane_values(&self, c: [i32; 3], near: i32) -> [i64; 5] {
         let z = c[2] as i64;
-        let gz = (GUARD_BAND << 16) * z; // < 2^60
+        // G z in Q16 pixels, below 2^60; in the units of a narrow lens's scales, shifted
+        // exactly (gz is a multiple of 2^30).
+        let gz = (GUARD_BAND << 16) * z;
+        let (gx, gy) = if self.shift == [0, 0] {
+            (gz, gz)
+        } else {
+            (gz >> self.shift[0], gz >> self.shift[1])
+        };
 
         // k below 2^31 fits i32: 32 x 32-bit products.
-        let (kx, ky) = (
-            mul_wide(self.kx as i32, c[0]),
-            mul_wide(self.ky as i32, c[1]),
-        );
-        [z - near as i64, gz + kx, gz - kx, gz - ky, gz + ky]
+        let (kx, ky) = (mul_wide(self.kx, c[0]), mul_wide(self.ky, c[1]));
+        [z - near as i64, gx + kx, gx - kx, gy - ky, gy + ky]
     }
 
     /// [`Projection::plane_values`] of a Q.16 point (`|c| < 2^46`), in `i128` (below 2^78).
@@ -216,14 +243,15 @@ impl Projection {
     #[inline(never)]
     pub(crate) fn plane_values_q16(&self, c: [i64; 3], near: i32) -> [i128; 5] {
         let (x, y, z) = (c[0] as i128, c[1] as i128, c[2] as i128);
-        let gz = ((GUARD_BAND as i128) << 16) * z;
+        // G z in units of 2^-(16 - t) pixels along each axis.
+        let [gx, gy] = self.shift.map(|t| ((GUARD_BAND << 16) >> t) as i128 * z);
         let (kx, ky) = (self.kx as i128, self.ky as i128);
         [
             z - ((near as i128) << 16),
-            gz + kx * x,
-            gz - kx * x,
-            gz - ky * y,
-            gz + ky * y,
+            gx + kx * x,
+            gx - kx * x,
+            gy - ky * y,
+            gy + ky * y,
         ]
     }
 
@@ -246,24 +274,27 @@ impl Projection {
     #[inline]
     pub(crate) fn project(&self, c: [i32; 3], z_div: &Divisor) -> [i32; 2] {
         let z = c[2] as i64;
-        // k x / z in Q.12 = (k x) / (z << 4) (k is Q16.16): k x < 2^61, z << 4 < 2^34.
-        // Rounded to nearest, halves away from zero: (|k x| + 8 z) / (16 z), divided by 16 first
-        // (floor(n / (16 z)) = floor(floor(n / 16) / z)) so the divisor z is below 2^32.
+        // k x / z in Q.12 = (k x) / (z << 4) (k in Q16.16): k x < 2^61, z << 4 < 2^34. Rounded
+        // to nearest, halves away from zero: (|k x| + 8 z) / (16 z), divided by 16 first
+        // (floor(n / (16 z)) = floor(floor(n / 16) / z)) so the divisor z is below 2^32. A
+        // narrow lens's stored scale is `k 2^-t`: its quotient, rounded so, is shifted back,
+        // on a grid of 2^t units of Q.12 (at most 1/256 pixel; inside the guard band the
+        // result is below 2^26 either way).
         const _: () = assert!(16 - SUBPIXEL_BITS == 4);
-        let r = |a: i64| {
+        let r = |a: i64, t: u32| {
             let q = z_div.divide((a.unsigned_abs() + 8 * z as u64) >> 4) as i64;
             let m = a >> 63; // the sign without a branch: 0 or -1
-            (q ^ m) - m
+            (((q ^ m) - m) as i32) << t // below 2^26 in magnitude
         };
         // k below 2^31 fits i32: 32 x 32-bit products.
         let (sx, sy) = (
-            r(mul_wide(self.kx as i32, c[0])),
-            r(mul_wide(self.ky as i32, c[1])),
+            r(mul_wide(self.kx, c[0]), self.shift[0]),
+            r(mul_wide(self.ky, c[1]), self.shift[1]),
         );
-        let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
-        let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
+        let cx = (self.width as i32) << (SUBPIXEL_BITS - 1);
+        let cy = (self.height as i32) << (SUBPIXEL_BITS - 1);
         // |s| <= 2^26 and the centre below 2^24: the sums fit i32.
-        [(cx + sx) as i32, (cy - sy) as i32]
+        [cx + sx, cy - sy]
     }
 }
 
@@ -308,15 +339,16 @@ impl Projection {
         let one = 1i64 << SUBPIXEL_BITS;
         let dx = one / 2 - ((self.width as i64) << (SUBPIXEL_BITS - 1));
         let dy = ((self.height as i64) << (SUBPIXEL_BITS - 1)) - one / 2;
-        // (dx / 2^12) / (k / 2^16) in Q.28 = dx 2^32 / k; |dx| < 2^25.
-        let sh = RAY_FRACTION + 16 - SUBPIXEL_BITS;
-        let step = |k: i64| div_i64_u32((1i64 << 44) + k / 2, k as u32);
+        // (dx / 2^12) / (k 2^-t / 2^(16 - t)) in Q.28 = dx 2^(32 - t) / (k 2^-t); |dx| < 2^25.
+        let sh = |t: u32| RAY_FRACTION + 16 - SUBPIXEL_BITS - t;
+        let step = |k: i64, t: u32| div_i64_u32((1i64 << (44 - t)) + k / 2, k as u32);
+        let [tx, ty] = self.shift;
         Rays {
             origin: [
-                div_i64_u32(dx << sh, self.kx as u32),
-                div_i64_u32(dy << sh, self.ky as u32),
+                div_i64_u32(dx << sh(tx), self.kx as u32),
+                div_i64_u32(dy << sh(ty), self.ky as u32),
             ],
-            step: [step(self.kx), step(self.ky)],
+            step: [step(self.kx as i64, tx), step(self.ky as i64, ty)],
         }
     }
 }
@@ -335,8 +367,11 @@ impl Projection {
                 -div_i128(-a + den / 2, den)
             }
         };
-        let sx = r(self.kx as i128 * c[0] as i128) as i64; // within the guard band: < 2^26
-        let sy = r(self.ky as i128 * c[1] as i128) as i64;
+        // The stored `k 2^-t`, its quotient shifted back as `project` does, so that a corner
+        // of a clipped polygon lands where the unclipped triangles sharing it put it. Within
+        // the guard band the result is below 2^26.
+        let sx = (r(self.kx as i128 * c[0] as i128) as i64) << self.shift[0];
+        let sy = (r(self.ky as i128 * c[1] as i128) as i64) << self.shift[1];
         let cx = (self.width as i64) << (SUBPIXEL_BITS - 1);
         let cy = (self.height as i64) << (SUBPIXEL_BITS - 1);
         [(cx + sx) as i32, (cy - sy) as i32]
@@ -440,5 +475,93 @@ mod tests {
             ..lens
         };
         assert_eq!(Projection::new(&bad, 10, 10), Err(Error::BadLens));
+    }
+
+    /// Lenses from the widest to the narrowest accepted (1/16 to 2^19 pixels per unit of
+    /// `x/z`, a scale that gives up `t` fraction bits above 2^15): points inside the guard
+    /// band project to within one unit of Q.12 of the exact position (`2^(t-1) + 1`, on a
+    /// grid of 2^t units) and exactly where the clipper's projection puts them, points beyond
+    /// it are outside, and the pixels' view rays lie within `|i| / 2 + 2` units of Q.28 of the
+    /// exact `x/z`. One beyond either end is refused.
+    #[test]
+    fn every_lens_projects_and_casts_rays_exactly() {
+        let mut next = crate::fixmath::xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut shifted = 0;
+        for _ in 0..4000 {
+            let width = 1 + (next() % 8192) as usize;
+            // log2 k uniform in [-4, 19), from a focal length and a sensor width.
+            let log_k = -4.0 + 23.0 * (next() % 1_000_000) as f64 / 1e6;
+            let sensor = 2f64.powf(-6.0 + 8.0 * (next() % 1000) as f64 / 1000.0);
+            let focal = 2f64.powf(log_k) * sensor / width as f64;
+            if !(2f64.powi(-16)..65535.0).contains(&focal) {
+                continue;
+            }
+            let lens = Lens {
+                focal: U16F16::from_num(focal),
+                sensor_width: U16F16::from_num(sensor),
+                sensor_height: U16F16::from_num(sensor),
+            };
+            let k = lens.focal.to_num::<f64>() * width as f64 / lens.sensor_width.to_num::<f64>();
+            // A square image, so that the rows' scale is the columns'.
+            let Ok(p) = Projection::new(&lens, width, width) else {
+                // Only past an end (the rounded focal length can cross it).
+                assert!(!(0.0626..524_287.0).contains(&k), "k {k} refused");
+                continue;
+            };
+            // A shifted scale keeps 30 bits or more.
+            assert!(p.kx > 0 && p.shift[0] <= K_SHIFT_MAX);
+            assert!(p.shift[0] == 0 || p.kx >= 1 << 30);
+            shifted += (p.shift[0] > 0) as u32;
+            // The scale as kept: floored to 2^-(16 - t).
+            let k = p.kx as f64 * 2f64.powi(p.shift[0] as i32 - 16);
+            // A point inside the guard band, at any depth.
+            let z = 16 + (next() % (1 << 30)) as i64;
+            let px = ((next() % (1 << 15)) as f64 - 16384.0) * 0.999; // pixels from the centre
+            let x = (px / k * z as f64).round() as i64;
+            if x.unsigned_abs() >= 1 << 30 {
+                continue;
+            }
+            let c = [x as i32, 0, z as i32];
+            assert_eq!(p.outcode(c, 16) & 0b0110, 0, "k {k}, x {x}, z {z}");
+            // And one beyond the guard band, on the same side, is outside it.
+            let beyond = (16400.0 / k * z as f64).ceil().copysign(px);
+            if beyond.abs() < (1u64 << 30) as f64 {
+                let c = [beyond as i32, 0, z as i32];
+                assert_ne!(p.outcode(c, 16) & 0b0110, 0, "k {k}, x {beyond}, z {z}");
+            }
+            let screen = p.project(c, &Divisor::new(z as u32).unwrap());
+            // The clipper's projection of the same point agrees exactly (a corner shared by a
+            // clipped polygon and an unclipped triangle).
+            assert_eq!(p.project_q16(c.map(|v| (v as i64) << 16)), screen);
+            let got = screen[0] as f64;
+            let want = (width as f64 / 2.0 + k * x as f64 / z as f64) * 4096.0;
+            // A narrow lens projects onto a grid of 2^t units of Q.12.
+            let slack = 1.0 + ((1 << p.shift[0]) / 2) as f64;
+            assert!((got - want).abs() <= slack, "k {k}: {got} against {want}");
+            // The view ray of the first and the last pixel.
+            let rays = p.rays();
+            for i in [0, width - 1] {
+                let got = rays.at(i as isize, 0)[0] as f64;
+                let want = (i as f64 + 0.5 - width as f64 / 2.0) / k * 2f64.powi(28);
+                let slack = i as f64 / 2.0 + 2.0 + want.abs() * 1e-9;
+                assert!(
+                    (got - want).abs() <= slack,
+                    "k {k}, pixel {i}: {got} against {want}"
+                );
+            }
+        }
+        assert!(shifted > 300, "only {shifted} narrow lenses");
+        let lens = |focal: f64| Lens {
+            focal: U16F16::from_num(focal),
+            sensor_width: U16F16::from_num(1),
+            sensor_height: U16F16::from_num(1),
+        };
+        // 2^19 and 2^-4 pixels per unit of x/z, just outside.
+        assert_eq!(Projection::new(&lens(64.0), 8192, 1), Err(Error::BadLens));
+        assert!(Projection::new(&lens(63.99), 8192, 1).is_ok());
+        assert_eq!(
+            Projection::new(&lens(1.0 / 256.0), 15, 1),
+            Err(Error::BadLens)
+        );
     }
 }

@@ -43,7 +43,7 @@ pub enum Error {
     EyeAtLookAt,
     /// The up vector is zero or parallel to the view direction.
     UpParallelToView,
-    /// Focal length or sensor size is zero, or `focal * pixels / sensor` is outside [1/16, 32768).
+    /// Focal length or sensor size is zero, or `focal * pixels / sensor` is outside [1/16, 524288).
     BadLens,
     /// The near-plane distance is zero or negative.
     BadNearPlane,
@@ -160,7 +160,7 @@ impl fmt::Display for Error {
                 f.write_str("camera up vector is zero or parallel to the view direction")
             }
             Error::BadLens => f.write_str(
-                "focal length and sensor size must be positive, and focal * pixels / sensor (pixels per unit of x/z) within [1/16, 32768)",
+                "focal length and sensor size must be positive, and focal * pixels / sensor (pixels per unit of x/z) within [1/16, 524288)",
             ),
             Error::BadNearPlane => f.write_str("near-plane distance must be positive"),
             Error::BadImageSize { width, height } => write!(

@@ -94,7 +94,9 @@
 //!   [`DEFAULT_NEAR`], 2^4).
 //! - Geometry beyond a guard band of 2^14 pixels from the image centre is clipped, so screen
 //!   coordinates stay below 2^15 pixels; they carry 12 sub-pixel bits (so a triangle `h` pixels
-//!   thin has its interpolation weights within about 2^-12 / h of the exact ones).
+//!   thin has its interpolation weights within about 2^-12 / h of the exact ones), of which a
+//!   lens narrower than 2^15 pixels per unit of `x/z` rounds off up to 4 (see
+//!   [`camera::K_SHIFT_MAX`]).
 //! - Depth: each triangle's `1/z` plane is scaled by a power of two of its own. A depth buffer
 //!   entry ([`Depth`]) is larger for nearer and 0 where empty: a `u32` entry holds a float-like
 //!   key of `1/z` (7-bit exponent, 25-bit mantissa), whose resolution is relative (2^-25) at

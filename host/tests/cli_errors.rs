@@ -436,10 +436,10 @@ fn malformed_toml_files() {
             vec!["focal length"],
         ),
         (
-            // 16 pixels across a field of 0.02 degrees: 50 000 pixels per unit of x/z.
+            // 16 pixels across a field of 0.0014 degrees: 640 000 pixels per unit of x/z.
             "narrowlens.toml",
-            SCENE.replace("focal = 1.0", "focal = 3125.0"),
-            vec!["focal * pixels / sensor", "32768"],
+            SCENE.replace("focal = 1.0", "focal = 40000.0"),
+            vec!["focal * pixels / sensor", "524288"],
         ),
         (
             // 16 pixels per 1000 units of x/z.

@@ -380,6 +380,36 @@ fn one_by_one_image_and_very_wide_images() {
     both_within("8x700", &s);
 }
 
+/// Narrow fields of view, whose projection scales give up fraction bits to stay in 32 bits:
+/// the course's lens (focal 70 on a 15-unit sensor) across 8192 columns (38 229 pixels per unit
+/// of x/z), a telephoto view of two spheres from 3000 units (0.15 degrees across 256 pixels,
+/// 98 000 pixels per unit), and one that also clips a triangle 1e4 units wide at the guard
+/// band. The narrowest lens accepted is 2^19 pixels per unit; beyond, the lens is refused.
+#[test]
+fn narrow_fields_of_view() {
+    let mut s = empty_scene([8192, 8]);
+    (s.focal, s.sensor) = (70.0, [15.0, 15.0 / 1024.0]);
+    s.eye = [0.0, 0.0, 40.0];
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.0, [0.5; 3]);
+    both_within("course lens, 8192 columns", &s);
+    let mut s = empty_scene([256, 256]);
+    (s.eye, s.focal, s.sensor) = ([0.0, 1.0, 3000.0], 7656.0, [20.0, 20.0]);
+    s.lights[0].position = [3.0, 5.0, 10.0];
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 2.0, [0.8, 0.6, 0.3]);
+    add_sphere(&mut s, [1.5, 1.5, -3.0], 1.5, [0.3, 0.6, 0.9]);
+    assert!(covered(&s) > 15_000, "{}", covered(&s));
+    both_within("telephoto", &s);
+    add_triangle(
+        &mut s,
+        [[-5e3, -1.5, -6.0], [5e3, -1.5, -6.0], [0.0, 1e3, -6.0]],
+        [0.9, 0.9, 0.9],
+    );
+    both_within("telephoto, a triangle across the guard band", &s);
+    s.focal = 7656.0 * 2.0 * 524_288.0 / 98_000.0; // twice the narrowest accepted
+    let e = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap_err();
+    assert!(e.0.contains("524288"), "{e}");
+}
+
 #[test]
 fn empty_mesh_renders_the_background() {
     let mut s = empty_scene([20, 10]);

@@ -260,3 +260,52 @@ fn closed_mesh_seen_from_inside_is_hit_exactly_once() {
         );
     }
 }
+
+/// A narrow lens (up to 2^19 pixels per unit of x/z, whose projection gives up fraction bits):
+/// fans around points in view, of triangles alternately inside the guard band and reaching
+/// past it, so that edges through the view are shared by an unclipped triangle and a clipped
+/// one (whose corners the clipper projects again). Every pixel is hit exactly once.
+#[test]
+fn narrow_lens_fans_across_the_guard_band_are_hit_exactly_once() {
+    let (w, h, dist) = (128, 96, 100.0);
+    let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+    for focal in [600.0, 1500.0, 3000.0, 4000.0] {
+        let mut scene = empty_scene([w, h]);
+        (scene.eye, scene.focal, scene.sensor) = ([0.0, 0.0, dist], focal, [1.0, 0.75]);
+        // World units per pixel on the plane z = 0.
+        let px = dist / (focal * w as f64);
+        for _ in 0..4 {
+            let at = |r: &mut Rng, span: i32| r.range(-span, span) as f64 / 256.0 * px;
+            let c = [at(&mut rng, 40 * 256), at(&mut rng, 30 * 256), 0.0];
+            let n = 36;
+            let base = scene.positions.len() as u32;
+            scene.positions.push(c);
+            for i in 0..n {
+                let a = i as f64 * std::f64::consts::TAU / n as f64;
+                // Two of every three corners 150 pixels out, the third past the guard band.
+                let r = if i % 3 == 2 { 3.0 * 16384.0 } else { 150.0 } * px;
+                scene
+                    .positions
+                    .push([c[0] + r * a.cos(), c[1] + r * a.sin(), 0.0]);
+            }
+            scene.colors.resize(scene.positions.len(), [0.5; 3]);
+            scene
+                .triangles
+                .extend((0..n).map(|i| [base, base + 1 + i, base + 1 + (i + 1) % n]));
+        }
+        // Four fans overlap: count each fan's hits apart.
+        let fans = scene.triangles.clone();
+        for fan in fans.chunks(36) {
+            scene.triangles = fan.to_vec();
+            let core = fixshade::CoreScene::from_desc(&scene).unwrap();
+            let s = core.scene().unwrap();
+            let mut scratch = vec![fixshade_core::ProjectedVertex::default(); core.positions.len()];
+            let frame =
+                fixshade_core::Frame::new(&s, Default::default(), w, h, &mut scratch).unwrap();
+            let mut hits = vec![0u8; w * h];
+            frame.count_coverage(0..h, &mut hits).unwrap();
+            let bad = hits.iter().filter(|&&c| c != 1).count();
+            assert_eq!(bad, 0, "focal {focal}: {bad} pixels not hit exactly once");
+        }
+    }
+}
