@@ -237,21 +237,23 @@ impl Projection {
         [z - near as i64, gx + kx, gx - kx, gy - ky, gy + ky]
     }
 
-    /// [`Projection::plane_values`] of a Q.16 point (`|c| < 2^46`), in `i128` (below 2^78).
+    /// [`Projection::plane_values`] of a Q.16 point (`|c| < 2^46`), in `i128` (below 2^82).
     /// For the clipper only: out of line (its 128-bit products, inline at each use, were
     /// half a kilobyte of Thumb code apiece).
     #[inline(never)]
     pub(crate) fn plane_values_q16(&self, c: [i64; 3], near: i32) -> [i128; 5] {
         let (x, y, z) = (c[0] as i128, c[1] as i128, c[2] as i128);
-        // G z in units of 2^-(16 - t) pixels along each axis.
-        let [gx, gy] = self.shift.map(|t| ((GUARD_BAND << 16) >> t) as i128 * z);
-        let (kx, ky) = (self.kx as i128, self.ky as i128);
+        let gz = ((GUARD_BAND as i128) << 16) * z;
+        // k in Q16.16 (below 2^35), so the planes are `plane_values`' times 2^t: the same signs
+        // and, per plane, the same ratios, which is all the clipper takes from them.
+        let [kx, ky] = [(self.kx, self.shift[0]), (self.ky, self.shift[1])]
+            .map(|(k, t)| ((k as i64) << t) as i128);
         [
             z - ((near as i128) << 16),
-            gx + kx * x,
-            gx - kx * x,
-            gy - ky * y,
-            gy + ky * y,
+            gz + kx * x,
+            gz - kx * x,
+            gz - ky * y,
+            gz + ky * y,
         ]
     }
 
