@@ -47,6 +47,13 @@ struct RenderOpts {
     /// The core's precision configuration (default, fast, affine).
     #[arg(long, default_value = "default")]
     precision: String,
+    #[command(flatten)]
+    size: ImageSize,
+}
+
+/// The image size, overriding the scene's.
+#[derive(clap::Args)]
+struct ImageSize {
     /// Image width (default: the scene's).
     #[arg(long)]
     width: Option<usize>,
@@ -115,12 +122,8 @@ enum Command {
         /// triangles at 512x512) or `size` (the scene at 128x128 to 2048x2048).
         #[arg(long, value_name = "triangles|size")]
         growth: Option<String>,
-        /// Image width (default: the scene's).
-        #[arg(long)]
-        width: Option<usize>,
-        /// Image height (default: the scene's).
-        #[arg(long)]
-        height: Option<usize>,
+        #[command(flatten)]
+        size: ImageSize,
         /// Bits of the core's depth buffer entries: 32 or 16.
         #[arg(long, value_parser = depth_bits, default_value = "32")]
         depth_bits: DepthBits,
@@ -132,12 +135,8 @@ enum Command {
         /// Output .rs file.
         #[arg(short, long)]
         output: PathBuf,
-        /// Image width (default: the scene's).
-        #[arg(long)]
-        width: Option<usize>,
-        /// Image height (default: the scene's).
-        #[arg(long)]
-        height: Option<usize>,
+        #[command(flatten)]
+        size: ImageSize,
         /// Precision configuration (default, fast, affine), written as the module's `PRECISION`.
         #[arg(long, default_value = "default")]
         precision: String,
@@ -150,12 +149,8 @@ enum Command {
     Info {
         /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
         scene: Option<PathBuf>,
-        /// Image width (default: the scene's).
-        #[arg(long)]
-        width: Option<usize>,
-        /// Image height (default: the scene's).
-        #[arg(long)]
-        height: Option<usize>,
+        #[command(flatten)]
+        size: ImageSize,
         /// Rows per band for the band figures.
         #[arg(long, default_value_t = 11)]
         band: usize,
@@ -185,12 +180,8 @@ enum Command {
         /// The core's precision configuration (default, fast, affine).
         #[arg(long, default_value = "default")]
         precision: String,
-        /// Image width (default: the scene's).
-        #[arg(long)]
-        width: Option<usize>,
-        /// Image height (default: the scene's).
-        #[arg(long)]
-        height: Option<usize>,
+        #[command(flatten)]
+        size: ImageSize,
     },
 }
 
@@ -307,7 +298,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             let (_, precision) = fixshade::bench::precision_named(&opts.precision)?;
             let base = options(opts.shader, &opts.light, opts.cull, precision)?;
             let mut desc = load(opts.scene.as_ref())?;
-            resize(&mut desc, opts.width, opts.height)?;
+            resize(&mut desc, &opts.size)?;
             let draw = |o: Options| {
                 if reference {
                     reference_image(&desc, o)
@@ -350,15 +341,14 @@ fn run(cli: Cli) -> Result<(), SceneError> {
         Command::Bake {
             scene,
             output,
-            width,
-            height,
+            size,
             precision,
             band,
         } => {
             let (_, pv) = fixshade::bench::precision_named(&precision)?;
             check_band(band)?;
             let mut desc = load(scene.as_ref())?;
-            resize(&mut desc, width, height)?;
+            resize(&mut desc, &size)?;
             let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv, band)?;
             write_atomic(&output, text.as_bytes())?;
             println!(
@@ -368,15 +358,10 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             );
             Ok(())
         }
-        Command::Info {
-            scene,
-            width,
-            height,
-            band,
-        } => {
+        Command::Info { scene, size, band } => {
             check_band(band)?;
             let mut desc = load(scene.as_ref())?;
-            resize(&mut desc, width, height)?;
+            resize(&mut desc, &size)?;
             print!("{}", fixshade::bake::info(&desc, band)?);
             Ok(())
         }
@@ -392,8 +377,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             precision,
             plot,
             growth,
-            width,
-            height,
+            size,
             depth_bits,
         } => {
             if frames == 0 || threads == 0 {
@@ -405,7 +389,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 fixshade::bench::check_plot_path(path)?;
             }
             let mut desc = load(scene.as_ref())?;
-            resize(&mut desc, width, height)?;
+            resize(&mut desc, &size)?;
             if let Some(what) = growth {
                 if what != "triangles" && what != "size" {
                     return Err(SceneError(format!(
@@ -525,12 +509,11 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             diff,
             depth_bits,
             precision,
-            width,
-            height,
+            size,
         } => {
             let (_, precision) = fixshade::bench::precision_named(&precision)?;
             let mut desc = load(scene.as_ref())?;
-            resize(&mut desc, width, height)?;
+            resize(&mut desc, &size)?;
             let shadings: Vec<(&str, Shading)> = match shader {
                 Some(ShaderArg::Phong) => vec![("phong", Shading::Phong)],
                 Some(ShaderArg::Gouraud) => vec![("gouraud", Shading::Gouraud)],
@@ -598,15 +581,11 @@ fn check_band(band: usize) -> Result<(), SceneError> {
 }
 
 /// Overrides the image size, checked like a scene's own.
-fn resize(
-    desc: &mut SceneDesc,
-    width: Option<usize>,
-    height: Option<usize>,
-) -> Result<(), SceneError> {
-    if let Some(w) = width {
+fn resize(desc: &mut SceneDesc, size: &ImageSize) -> Result<(), SceneError> {
+    if let Some(w) = size.width {
         desc.image[0] = w;
     }
-    if let Some(h) = height {
+    if let Some(h) = size.height {
         desc.image[1] = h;
     }
     desc.validate()
