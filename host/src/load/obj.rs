@@ -1,6 +1,9 @@
 //! Wavefront OBJ meshes: `v x y z [r g b]` and `f` (polygons fanned; `i`, `i/t`, `i/t/n`,
 //! `i//n` and negative, relative indices). Other statements (`vn`, `vt`, `o`, `g`, `s`,
-//! `usemtl`, `mtllib`, ...) are ignored.
+//! `usemtl`, `mtllib`, ...) are ignored. A line ending in `\\` continues on the next; `#` starts
+//! a comment to the end of its line.
+
+use std::borrow::Cow;
 
 use crate::scene::{err, SceneError};
 
@@ -28,9 +31,7 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
     let mut faces: Vec<(usize, [i64; 3])> = Vec::new();
     // A byte-order mark (as some Windows tools write) would hide the first line's tag.
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    for (n, line) in text.lines().enumerate() {
-        let line_no = n + 1;
-        let line = line.split('#').next().unwrap_or("").trim();
+    for (line_no, line) in statements(text) {
         let mut parts = line.split_whitespace();
         let Some(tag) = parts.next() else { continue };
         match tag {
@@ -126,6 +127,35 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
     Ok(m)
 }
 
+/// The statements of OBJ text with the line each starts on (1-based): comments removed, and a
+/// line whose text (before any comment) ends in `\\` joined to the next, as the format allows
+/// for long faces. Borrowed unless joined.
+fn statements<'a>(text: &'a str) -> impl Iterator<Item = (usize, Cow<'a, str>)> {
+    let mut lines = text.lines().enumerate();
+    core::iter::from_fn(move || {
+        // A line's text before any comment.
+        let code = |l: &'a str| l.split('#').next().unwrap_or("").trim_end();
+        let (n, line) = lines.next()?;
+        let first = code(line);
+        let Some(mut joined) = first.strip_suffix('\\').map(str::to_owned) else {
+            return Some((n + 1, Cow::Borrowed(first)));
+        };
+        // Continued: each next line is appended, with a space, until one does not end in `\`.
+        for (_, next) in lines.by_ref() {
+            let next = code(next);
+            joined.push(' ');
+            match next.strip_suffix('\\') {
+                Some(more) => joined.push_str(more),
+                None => {
+                    joined.push_str(next);
+                    break;
+                }
+            }
+        }
+        Some((n + 1, Cow::Owned(joined)))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -145,6 +175,23 @@ mod tests {
     fn a_byte_order_mark_is_skipped() {
         let m = parse_obj("\u{feff}v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n").unwrap();
         assert_eq!(m.positions.len(), 3);
+        assert_eq!(m.triangles, vec![[0, 1, 2]]);
+    }
+
+    #[test]
+    fn continued_lines_are_joined() {
+        let text =
+            "v 0 0 0\nv 1 \\\n  0 0 # a comment \\\nv 1 1 0\nv 0 1 0\nf 1 2 \\\n3 4 \\\n\nf 1 x\n";
+        let e = parse_obj(text).unwrap_err().0;
+        // The face that starts on line 6 continues through 7 and the empty line 8; line 9's
+        // bad face is named by its own line.
+        assert!(e.contains("line 9"), "{e}");
+        let m = parse_obj(&text.replace("f 1 x\n", "")).unwrap();
+        assert_eq!(m.positions[1], [1.0, 0.0, 0.0]);
+        assert_eq!(m.positions.len(), 4);
+        assert_eq!(m.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+        // A backslash inside a comment continues nothing.
+        let m = parse_obj("v 0 0 0 # \\\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
         assert_eq!(m.triangles, vec![[0, 1, 2]]);
     }
 
