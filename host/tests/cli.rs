@@ -1,5 +1,6 @@
-//! Every malformed input ends with exit code 2, one line on stderr naming the file and the
-//! problem, and no output file.
+//! The `fixshade` command line as a user runs it. Every malformed input ends with exit code 2,
+//! one line on stderr naming the file and the problem, and no output file; the options that
+//! change an image (size, precision, depth format) give the image they promise.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
