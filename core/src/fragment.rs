@@ -8,7 +8,8 @@
 
 use crate::camera::RAY_FRACTION;
 use crate::fixmath::{
-    mul_shr_high, mul_wide, normalize_q15_steps, normalize_q15_wide, quotient_q16, shr_i64,
+    mul_shr_high, mul_wide, normalize_q15_steps, normalize_q15_wide, quotient_q16,
+    quotient_q16_narrow, shr_i64,
 };
 use crate::light::{to_u8, LightModel};
 use crate::raster::{Acc, PLANE_FRACTION};
@@ -26,31 +27,62 @@ use crate::scene::Precision;
 /// (its triangle's largest corner's is below `2^(s + 14)`, see `render`), so `D < 2^(s + 39)`
 /// and `e <= s + 9`. Relative error below 2^-15 beyond the planes' own rounding (measured
 /// 2.3e-5 in the tests' sweep). Negative results clamp to 0.
+///
+/// With `WORDS` (Gouraud, whose intensities most pixels divide), the steps are in 32-bit words
+/// on a 32-bit target: `x / 2^14` as the top 16 bits of `D`'s leading word (no 64-bit shift by
+/// a variable amount) and each quotient by [`quotient_q16_narrow`], 2.5 % of a Cortex-M3
+/// Gouraud frame at 240 x 240. Phong's colours, which few pixels divide (80 of 18 528 on the
+/// course scene), keep the 64-bit steps: the word steps' code costs its per-pixel loop
+/// registers (0.4 % of the frame on a Cortex-M3, 0.6 % on the host). The same quotient either
+/// way (`quotient_q16_narrow` is tested against the 64-bit product).
 #[inline]
-fn divide<const N: usize, const M: usize>(acc: &Acc<N>, ks: [usize; M], scale: Scale) -> [u32; M] {
+fn divide<const N: usize, const M: usize, const WORDS: bool>(
+    acc: &Acc<N>,
+    ks: [usize; M],
+    scale: Scale,
+) -> [u32; M] {
+    // The exponent e and the reciprocal r of x = d / 2^e, which is in [2^29, 2^30) where d is
+    // at least 2^29: there r = floor((2^32 - 1) / floor(x / 2^14)), in (2^16, 2^17] and within
+    // 2^-15 + 2^-16 of 2^46 / x. Otherwise (e = 0, x = d in [1, 2^29): a pixel 2^25 times
+    // farther than its triangle's nearest corner, or more) r = 2^46 / d exactly, clamped to 32
+    // bits, where d < 2^14 (a depth plane value below 2^-10).
     let d = acc.depth.max(1) as u64; // below 2^55
-    let e = crate::fixmath::bit_length(d).saturating_sub(30);
-    let x = d >> e; // [2^29, 2^30) unless d < 2^29
-    let r = if x >= 1 << 29 {
-        // floor((2^32 - 1) / floor(x / 2^14)) in (2^16, 2^17]: 2^46 / x within 2^-15 + 2^-16.
-        crate::fixmath::reciprocal_half_word((x >> 14) as u32)
+    let exact = || crate::fixmath::div_u64_u32(1 << 46, d as u32).min(u32::MAX as u64) as u32;
+    let (e, r) = if WORDS {
+        // d's leading word and its shift lz: d's bit length is 64 - lz, so e = 34 - lz where
+        // lz <= 34, and x / 2^14 is the word's top 16 bits.
+        let (word, lz) = crate::fixmath::leading_word(d);
+        if lz <= 34 {
+            (34 - lz, crate::fixmath::reciprocal_half_word(word >> 16))
+        } else {
+            (0, exact())
+        }
     } else {
-        // x in [1, 2^29): a pixel 2^25 times farther than its triangle's nearest corner, or
-        // more. r is clamped to 32 bits, where x < 2^14 (a depth plane value below 2^-10).
-        crate::fixmath::div_u64_u32(1 << 46, x as u32).min(u32::MAX as u64) as u32
+        let e = crate::fixmath::bit_length(d).saturating_sub(30);
+        let x = d >> e;
+        if x >= 1 << 29 {
+            (e, crate::fixmath::reciprocal_half_word((x >> 14) as u32))
+        } else {
+            (0, exact())
+        }
     };
     let sh = e + scale.value_shift;
     ks.map(|k| {
         // (v / 2^g) 2^s / (D / 2^24) = v (2^(46 + e) / D) / 2^(e + 22 + g - s); v r below 2^48
         // (2^63 where x < 2^29), and the quotient, clamped to 2^16 (no attribute is larger),
         // fits u32.
-        quotient_q16(acc.values[k].max(0) as u32, r, sh)
+        let v = acc.values[k].max(0) as u32;
+        if WORDS && cfg!(target_pointer_width = "32") {
+            quotient_q16_narrow(v, r, sh)
+        } else {
+            quotient_q16(v, r, sh)
+        }
     })
 }
 
 /// Attributes `ks` of a pixel: divided by the weight, or (affine) by 2^14, rounded.
 #[inline]
-fn attributes<const N: usize, const M: usize>(
+fn attributes<const N: usize, const M: usize, const WORDS: bool>(
     acc: &Acc<N>,
     ks: [usize; M],
     scale: Scale,
@@ -59,14 +91,14 @@ fn attributes<const N: usize, const M: usize>(
         // Below 2^31 (see `divide`): the sum fits u32.
         ks.map(|k| (acc.values[k].max(0) as u32 + (1 << 13)) >> 14)
     } else {
-        divide(acc, ks, scale)
+        divide::<N, M, WORDS>(acc, ks, scale)
     }
 }
 
 /// Gouraud: the interpolated intensity (Q16 per channel) to 8 bits.
 #[inline]
 pub(crate) fn gouraud(acc: &Acc<4>, scale: Scale) -> [u8; 3] {
-    attributes(acc, [1, 2, 3], scale).map(|i| to_u8(i.min(1 << 16)))
+    attributes::<4, 3, true>(acc, [1, 2, 3], scale).map(|i| to_u8(i.min(1 << 16)))
 }
 
 /// Phong: the light formula at the pixel from the interpolated normal in camera axes (planes
@@ -93,7 +125,7 @@ pub(crate) fn phong(
     let unit = |v: [i32; 3]| normalize_q15_steps(v, interpolated).unwrap_or([0; 3]);
     let unit_wide = |v: [i64; 3]| normalize_q15_wide(v, interpolated).unwrap_or([0; 3]);
     let n = unit([acc.values[1], acc.values[2], acc.values[3]]);
-    let color = attributes(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
+    let color = attributes::<7, 3, false>(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
     let exp = scale.depth_exp;
     const ONE: i64 = 1 << RAY_FRACTION;
     // Only the specular term needs the direction to the eye.
@@ -184,15 +216,12 @@ mod tests {
                 depth: d << PLANE_FRACTION,
                 values: [0, aw],
             };
-            let got = divide(
-                &acc,
-                [1],
-                Scale {
-                    depth_exp: 0,
-                    value_shift: 22 - s,
-                    affine: false,
-                },
-            )[0] as f64;
+            let scale = Scale {
+                depth_exp: 0,
+                value_shift: 22 - s,
+                affine: false,
+            };
+            let got = divide::<2, 1, false>(&acc, [1], scale)[0] as f64;
             let want = a as f64;
             // The plane holds round(a d / 2^s): an error of 1/2 in it is 2^s / (2 d) in a.
             let plane = (1u64 << s) as f64 / (2.0 * d as f64);
@@ -201,5 +230,37 @@ mod tests {
         }
         std::println!("divide worst relative error beyond rounding {worst:e}");
         assert!(worst < 2f64.powi(-15), "worst {worst:e}");
+    }
+
+    /// Gouraud's division in words gives Phong's quotients, for depth accumulators of every bit
+    /// length (1 to 55: both sides of 2^29, where the exact reciprocal takes over) at and
+    /// between powers of two, any attribute value and every shift the planes give.
+    #[test]
+    fn division_in_words_is_the_same_quotient() {
+        let mut next = crate::fixmath::xorshift(0x9e37_79b9_7f4a_7c15u64);
+        for bits in 1..=55u32 {
+            for _ in 0..2_000 {
+                let low = (1i64 << (bits - 1)) - 1;
+                let depth = match next() % 4 {
+                    0 => 1 << (bits - 1),
+                    1 => (1 << (bits - 1)) + low,
+                    _ => (1 << (bits - 1)) + (next() as i64 & low),
+                };
+                let values = [0, next() as i32, (next() % (1 << 30)) as i32];
+                let acc = Acc { depth, values };
+                // The shift e + value_shift is at most 55 (see `divide`), e = bits - 30.
+                let most = 46.min(55 - bits.saturating_sub(30)) as u64;
+                let scale = Scale {
+                    depth_exp: 0,
+                    value_shift: (next() % (most + 1)) as u32,
+                    affine: false,
+                };
+                assert_eq!(
+                    divide::<3, 2, true>(&acc, [1, 2], scale),
+                    divide::<3, 2, false>(&acc, [1, 2], scale),
+                    "{depth} {values:?} {scale:?}"
+                );
+            }
+        }
     }
 }
