@@ -1,6 +1,6 @@
 //! Wavefront OBJ meshes: `v x y z [r g b]` and `f` (polygons fanned; `i`, `i/t`, `i/t/n`,
 //! `i//n` and negative, relative indices). Other statements (`vn`, `vt`, `o`, `g`, `s`,
-//! `usemtl`, `mtllib`, ...) are ignored. A line ending in `\\` continues on the next; `#` starts
+//! `usemtl`, `mtllib`, ...) are ignored. A line ending in `\` continues on the next; `#` starts
 //! a comment to the end of its line.
 
 use std::borrow::Cow;
@@ -128,7 +128,7 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
 }
 
 /// The statements of OBJ text with the line each starts on (1-based): comments removed, and a
-/// line whose text (before any comment) ends in `\\` joined to the next, as the format allows
+/// line whose text (before any comment) ends in `\` joined to the next, as the format allows
 /// for long faces. Borrowed unless joined.
 fn statements<'a>(text: &'a str) -> impl Iterator<Item = (usize, Cow<'a, str>)> {
     let mut lines = text.lines().enumerate();
