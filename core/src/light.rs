@@ -137,8 +137,9 @@ impl LightModel {
         let small = (unit_normal && cfg!(target_pointer_width = "32"))
             || (cfg!(armv6m) && n.iter().all(|c| c.unsigned_abs() <= 1 << 15));
         // Where `small` is not known, on a 32-bit target, the 64-bit dot product is clamped from
-        // its top 32 bits (`clamp_cosine`): `n` is a unit vector or an `I2F14` normal in Q1.15
-        // (components below 2^16 in magnitude), so every dot product here is below 2^33.
+        // its value divided by 4 in 32 bits (`clamp_cosine`): `n` is a unit vector or an
+        // `I2F14` normal in Q1.15 (components below 2^16 in magnitude), so every dot product
+        // here is below 2^33.
         let cos = |a: [i32; 3], b: [i32; 3], small: bool| {
             if small {
                 // Clamped in 32 bits, where the value is: the same result.
