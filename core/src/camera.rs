@@ -224,7 +224,8 @@ impl Projection {
     pub(crate) fn plane_values(&self, c: [i32; 3], near: i32) -> [i64; 5] {
         let z = c[2] as i64;
         // G z in Q16 pixels, below 2^60; in the units of a narrow lens's scales, shifted
-        // exactly (gz is a multiple of 2^30).
+        // exactly (gz is a multiple of 2^30). Every other lens skips the shifts: on a 32-bit
+        // target a 64-bit shift by a variable amount is several instructions, once a vertex.
         let gz = (GUARD_BAND << 16) * z;
         let (gx, gy) = if self.shift == [0, 0] {
             (gz, gz)

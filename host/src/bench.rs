@@ -214,24 +214,10 @@ pub fn mark_pareto(points: &mut [SweepPoint]) {
     }
 }
 
-/// Refuses a plot file named for another format than SVG (`.png`, say), before a sweep runs.
-pub fn check_plot_path(path: &std::path::Path) -> Result<(), SceneError> {
-    if path
-        .extension()
-        .is_some_and(|e| !e.eq_ignore_ascii_case("svg"))
-    {
-        return Err(SceneError(format!(
-            "{}: the plot is SVG; name the file .svg",
-            path.display()
-        )));
-    }
-    Ok(())
-}
-
 /// Milliseconds per frame against error (mean and p99), Pareto points ringed, as SVG.
 pub fn plot(points: &[SweepPoint], path: &std::path::Path) -> Result<(), SceneError> {
     use plotters::prelude::*;
-    check_plot_path(path)?;
+    crate::output::check_extension(path, "svg", "plots")?;
     let fail =
         |e: &dyn std::fmt::Display| SceneError(format!("{}: cannot plot: {e}", path.display()));
     let root = SVGBackend::new(path, (900, 520)).into_drawing_area();

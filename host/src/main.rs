@@ -386,7 +386,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 ));
             }
             if let Some(path) = &plot {
-                fixshade::bench::check_plot_path(path)?;
+                fixshade::output::check_extension(path, "svg", "plots")?;
             }
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, &size)?;

@@ -20,20 +20,26 @@ pub fn to_image(img: &RefImage) -> image::RgbImage {
     out
 }
 
+/// Refuses an output file named for another format than `ext` (lower case): `what` (images,
+/// plots) are written only as that format. A name with no extension is accepted.
+pub fn check_extension(path: &Path, ext: &str, what: &str) -> Result<(), SceneError> {
+    match path.extension() {
+        Some(e) if !e.eq_ignore_ascii_case(ext) => Err(SceneError(format!(
+            "{}: {what} are written as {}; name the file .{ext}",
+            path.display(),
+            ext.to_uppercase()
+        ))),
+        _ => Ok(()),
+    }
+}
+
 /// Writes `img` as PNG to `path` atomically. A name ending in another image format's extension
 /// (`.jpg`, say) is refused rather than given PNG data; a name with no extension is written.
 pub fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), SceneError> {
     let name = path
         .file_name()
         .ok_or_else(|| SceneError(format!("{}: not a file path", path.display())))?;
-    if let Some(ext) = path.extension() {
-        if !ext.eq_ignore_ascii_case("png") {
-            return Err(SceneError(format!(
-                "{}: images are written as PNG; name the file .png",
-                path.display()
-            )));
-        }
-    }
+    check_extension(path, "png", "images")?;
     let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
     let res = img
         .save_with_format(&tmp, image::ImageFormat::Png)
