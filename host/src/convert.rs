@@ -248,14 +248,17 @@ fn to_grid(c: f64, s: f64) -> i32 {
 }
 
 /// The camera's integer inputs on grid `2^e`: the eye, a target along the view direction at
-/// full range (only the direction of `lookat - eye` matters) and `up` scaled to full range.
+/// full range (only the direction of `lookat - eye` matters) and `up`'s part across the view
+/// direction, found in f64 (see `SceneDesc::camera_axes`), scaled to full range. The same
+/// axes as from `up` itself, but `up` near the view axis keeps its turn: from `up`'s rounded
+/// bits the core would find it to 2^-30 of `up`, a large part of a small difference.
 pub fn camera_vectors(d: &SceneDesc, e: i32) -> ([i32; 3], [i32; 3], [i32; 3]) {
     let s = 2f64.powi(e);
     let eye = d.eye.map(|c| to_grid(c, s));
-    let dir = [0, 1, 2].map(|k| (d.lookat[k] - d.eye[k]) * s);
-    let step = scale_to(dir, (1u64 << 29) as f64).map(|v| v.round() as i64);
+    let [_, u, f] = d.camera_axes().unwrap_or_default();
+    let step = scale_to(f, (1u64 << 29) as f64).map(|v| v.round() as i64);
     let target = [0, 1, 2].map(|k| (eye[k] as i64 + step[k]) as i32);
-    let up = scale_to(d.up, (1u64 << 30) as f64).map(|v| v.round() as i32);
+    let up = scale_to(u, (1u64 << 30) as f64).map(|v| v.round() as i32);
     (eye, target, up)
 }
 

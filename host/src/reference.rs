@@ -2,7 +2,9 @@
 //! (the core's crate docs) with std's f32 maths. It shares no rendering code with the core:
 //! triangles are clipped against the near plane and the view frustum (widened by two pixels),
 //! then filled by testing each pixel centre of the bounding box against the three edge
-//! functions (top-left rule), with perspective-correct barycentrics and an f32 z-buffer.
+//! functions (top-left rule), with perspective-correct barycentrics and an f32 z-buffer. The
+//! camera's axes alone are found in f64 (`SceneDesc::camera_axes`, once a frame, as the core's
+//! inputs are), since f32 cancellation turns the image when `up` is near the view axis.
 
 use crate::scene::SceneDesc;
 use fixshade_core::{Components, Culling, Options, Shading};
@@ -203,10 +205,9 @@ fn render(
     let colors: Vec<V3> = scene.colors.iter().map(|&c| f32s(c)).collect();
     let normals = vertex_normals(&positions, &scene.triangles);
     let eye = point(scene.eye);
-    let f = normalize(sub(point(scene.lookat), eye));
-    let up = f32s(scene.up);
-    let u = normalize(sub(up, scale(f, dot(up, f))));
-    let r = cross(f, u);
+    // The axes in f64, rounded to f32 for the frame (see `SceneDesc::camera_axes`); a scene
+    // that passed `validate` has them.
+    let [r, u, f] = scene.camera_axes().unwrap_or_default().map(f32s);
     let to_cam = |p: V3| {
         let d = sub(p, eye);
         [dot(r, d), dot(u, d), dot(f, d)]

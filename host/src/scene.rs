@@ -117,10 +117,10 @@ impl SceneDesc {
         if self.eye == self.lookat {
             return err("camera eye and lookat coincide");
         }
-        let f = sub(self.lookat, self.eye);
-        let c = cross(self.up, f);
-        if c == [0.0; 3] {
-            return err("camera up is zero or parallel to the view direction");
+        if self.camera_axes().is_none() {
+            return err(
+                "camera up is zero or parallel to the view direction (within 2^-40 radians)",
+            );
         }
         for (name, v) in [
             ("focal length", self.focal),
@@ -183,16 +183,48 @@ fn coefficient(v: f64, what: &str) -> Result<(), SceneError> {
     }
 }
 
-/// `a - b`.
-pub fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+/// Below this sine of the angle between `up` and the view direction the camera is refused:
+/// `up`'s part across the view, found in f64 to about 2^-52, would then set the image's turn
+/// to worse than 2^-12 radians (rounding noise, for inputs meant to be parallel).
+const MIN_UP_SINE: f64 = 1.0 / (1u64 << 40) as f64;
+
+impl SceneDesc {
+    /// The camera's unit axes `[r, u, f]` by the contract (rule 1), in f64: `f` along
+    /// `lookat - eye`, `u` the part of `up` across `f`, `r = f x u`. `None` when `eye` and
+    /// `lookat` coincide or `up` is within 2^-40 radians of the view axis (or zero). Each
+    /// renderer starts from these: in f32, `up - (up.f) f` loses what separates `up` from `f`
+    /// to cancellation (at 1e-5 radians apart, a turn of the image by 6e-3 radians).
+    pub fn camera_axes(&self) -> Option<[[f64; 3]; 3]> {
+        // Halves: the difference of two finite coordinates stays finite.
+        let f = unit([0, 1, 2].map(|k| self.lookat[k] / 2.0 - self.eye[k] / 2.0))?;
+        let up = unit(self.up)?;
+        let along = dot(up, f);
+        let across = [0, 1, 2].map(|k| up[k] - along * f[k]);
+        if dot(across, across).sqrt() < MIN_UP_SINE {
+            return None;
+        }
+        let u = unit(across)?;
+        let r = [
+            f[1] * u[2] - f[2] * u[1],
+            f[2] * u[0] - f[0] * u[2],
+            f[0] * u[1] - f[1] * u[0],
+        ];
+        Some([r, u, f])
+    }
 }
 
-/// `a x b`.
-pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `a` over its length, divided by its largest component first so that no square overflows;
+/// `None` for a zero or non-finite vector.
+fn unit(a: [f64; 3]) -> Option<[f64; 3]> {
+    let m = a[0].abs().max(a[1].abs()).max(a[2].abs());
+    if !(m > 0.0 && m.is_finite()) {
+        return None;
+    }
+    let a = a.map(|c| c / m);
+    let l = dot(a, a).sqrt();
+    Some(a.map(|c| c / l))
 }

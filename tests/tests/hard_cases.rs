@@ -434,6 +434,48 @@ fn up_nearly_parallel_is_valid_exactly_parallel_is_an_error() {
     assert!(e.0.contains("coincide"), "{e}");
 }
 
+/// `up` near an oblique view axis: the image is turned about the axis by `up`'s part across
+/// it, a small difference of large numbers. A checkerboard of quads fills the view, so a small
+/// turn moves every edge. Within tolerance down to 1e-11 radians apart; at 1e-13, an error
+/// (within 2^-40 the part across is rounding noise). The reference, taking `up - (up.f) f` in
+/// f32, was 28 levels off on average at 1e-5; the core, from `up` rounded to 31 bits, 0.99 at
+/// 1e-6 and 12 at 1e-7.
+#[test]
+fn up_nearly_parallel_to_an_oblique_view_axis() {
+    let mut s = empty_scene([128, 128]);
+    s.eye = [3.7, 5.1, 9.3];
+    s.lookat = [0.2, -0.4, 0.1];
+    for i in -6..6 {
+        for j in -6..6 {
+            let (x, y) = (i as f64 * 0.5, j as f64 * 0.5);
+            let c = if (i + j) % 2 == 0 {
+                [0.9, 0.2, 0.1]
+            } else {
+                [0.1, 0.3, 0.9]
+            };
+            let q = [
+                [x, y, 0.0],
+                [x + 0.5, y, 0.0],
+                [x + 0.5, y + 0.5, 0.0],
+                [x, y + 0.5, 0.0],
+            ];
+            add_quad(&mut s, q, c);
+        }
+    }
+    let f: Vec<f64> = (0..3).map(|k| s.lookat[k] - s.eye[k]).collect();
+    let across = [f[1], -f[0], 0.0]; // perpendicular to f, shorter
+    for angle in [1e-5, 1e-6, 1e-7, 1e-8, 1e-11, 1e-13] {
+        s.up = [0, 1, 2].map(|k| -f[k] + angle * across[k]);
+        let label = format!("up {angle:e} radians from an oblique view axis");
+        if angle > 1e-12 {
+            both_within(&label, &s);
+        } else {
+            let e = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap_err();
+            assert!(e.0.contains("parallel"), "{label}: {e}");
+        }
+    }
+}
+
 /// A triangle a thousandth of a unit across, seen from closer than its size, fills the view:
 /// the side planes clip it to a polygon whose diagonal runs through pixel centres (the
 /// widened frustum's corners). Both renderers cover every pixel: the reference evaluates each
