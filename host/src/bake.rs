@@ -31,12 +31,14 @@ pub fn bake(
         o,
         "// Baked by `fixshade bake` from {source}: {} vertices, {} triangles, {}x{} pixels.\n\
          // Core types only (no float, no parsing); `scene()` builds the core's `Scene`.\n\
-         // Grid: one scene unit is 2^{} grid units. Use as a module file or with `include!`.",
+         // Grid: one scene unit is 2^{} grid units, from the origin {:?} (scene units). Use as a\n\
+         // module file or with `include!`.",
         s.positions.len(),
         s.triangles.len(),
         s.width,
         s.height,
-        s.grid_exponent
+        s.grid_exponent,
+        s.grid_origin
     );
     w(&mut o, "\n");
     w(
@@ -182,7 +184,7 @@ pub fn baked_scene(desc: &SceneDesc, band_rows: usize) -> Result<CoreScene, Scen
 
 /// The camera's integer inputs as the conversion made them (eye, target, up, near).
 pub fn camera_inputs(desc: &SceneDesc, s: &CoreScene) -> ([i32; 3], [i32; 3], [i32; 3], i32) {
-    let (eye, target, up) = crate::convert::camera_vectors(desc, s.grid_exponent);
+    let (eye, target, up) = crate::convert::camera_vectors(desc, s.grid_exponent, s.grid_origin);
     (eye, target, up, s.camera.near())
 }
 
@@ -214,8 +216,9 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
     }
     let _ = writeln!(
         o,
-        "fixed-point scaling: one scene unit = 2^{} grid units (coordinates within 2^28); near plane {} grid units ({:e} scene units)",
+        "fixed-point scaling: one scene unit = 2^{} grid units (coordinates within 2^28 of the grid origin {:?}); near plane {} grid units ({:e} scene units)",
         s.grid_exponent,
+        s.grid_origin,
         s.camera.near(),
         s.near_in_scene_units()
     );

@@ -1,9 +1,11 @@
 //! Conversion of a float scene into core types: the one place where floats meet the core.
 //!
-//! The grid: positions are multiplied by `2^e`, with `e` the largest exponent that keeps every
-//! mesh and eye coordinate within ±2^28 (`MAX_COORD`), so every scene, whatever its scale,
-//! fills the core's coordinate range with about 28 bits of precision. The image does not depend
-//! on the scale (only ratios reach the projection), which is what makes the scale window work.
+//! The grid: positions are taken from an origin at the centre of the drawn mesh's box (see
+//! [`grid`]) and multiplied by `2^e`, with `e` the largest exponent that keeps every drawn
+//! vertex's and the eye's coordinates within ±2^28 (`MAX_COORD`), so every scene, whatever its
+//! scale and wherever it lies, fills the core's coordinate range with about 28 bits of
+//! precision. The image depends on neither (only differences reach the camera, and only ratios
+//! the projection), which is what makes the scale window work.
 
 use crate::scene::{SceneDesc, SceneError};
 use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};
@@ -39,26 +41,22 @@ pub struct CoreScene {
     pub height: usize,
     /// Grid exponent: one scene unit is `2^grid_exponent` grid units.
     pub grid_exponent: i32,
+    /// Where the grid's origin lies, in scene units (a multiple of `2^-grid_exponent`).
+    pub grid_origin: [f64; 3],
 }
 
 impl CoreScene {
     /// Converts (the description must have passed `validate`, which loaders do).
     pub fn from_desc(d: &SceneDesc) -> Result<CoreScene, SceneError> {
         d.validate()?;
-        let max = d
-            .positions
-            .iter()
-            .chain(std::iter::once(&d.eye))
-            .flat_map(|p| p.iter())
-            .fold(0.0f64, |m, c| m.max(c.abs()));
-        let e = grid_exponent(max);
+        let (e, origin) = grid(d);
         let s = 2f64.powi(e);
         let positions: Vec<Position> = d
             .positions
             .iter()
-            .map(|p| p.map(|c| to_grid(c, s)))
+            .map(|p| [0, 1, 2].map(|k| to_grid(p[k] - origin[k], s)))
             .collect();
-        let (eye, target, up) = camera_vectors(d, e);
+        let (eye, target, up) = camera_vectors(d, e, origin);
         let camera = Camera::look_at(eye, target, up, DEFAULT_NEAR)
             .map_err(|e| SceneError(format!("camera: {e}")))?;
         let lens_max = d.focal.max(d.sensor[0]).max(d.sensor[1]);
@@ -75,7 +73,7 @@ impl CoreScene {
                 // A light beyond the light grid moves along its direction to the grid's edge:
                 // seen from any point of the mesh (within 2^28) its direction changes by at
                 // most 2^-31 radians.
-                let mut p = l.position.map(|c| c * s);
+                let mut p = [0, 1, 2].map(|k| (l.position[k] - origin[k]) * s);
                 let m = p.iter().fold(0.0f64, |a, c| a.max(c.abs()));
                 if m > MAX_LIGHT_COORD as f64 {
                     p = p.map(|c| c * (MAX_LIGHT_COORD as f64 / m));
@@ -119,6 +117,7 @@ impl CoreScene {
             width: d.image[0],
             height: d.image[1],
             grid_exponent: e,
+            grid_origin: origin,
         })
     }
 
@@ -252,14 +251,43 @@ fn to_grid(c: f64, s: f64) -> i32 {
 /// direction, found in f64 (see `SceneDesc::camera_axes`), scaled to full range. The same
 /// axes as from `up` itself, but `up` near the view axis keeps its turn: from `up`'s rounded
 /// bits the core would find it to 2^-30 of `up`, a large part of a small difference.
-pub fn camera_vectors(d: &SceneDesc, e: i32) -> ([i32; 3], [i32; 3], [i32; 3]) {
+pub fn camera_vectors(d: &SceneDesc, e: i32, origin: [f64; 3]) -> ([i32; 3], [i32; 3], [i32; 3]) {
     let s = 2f64.powi(e);
-    let eye = d.eye.map(|c| to_grid(c, s));
+    let eye = [0, 1, 2].map(|k| to_grid(d.eye[k] - origin[k], s));
     let [_, u, f] = d.camera_axes().unwrap_or_default();
     let step = scale_to(f, (1u64 << 29) as f64).map(|v| v.round() as i64);
     let target = [0, 1, 2].map(|k| (eye[k] as i64 + step[k]) as i32);
     let up = scale_to(u, (1u64 << 30) as f64).map(|v| v.round() as i32);
     (eye, target, up)
+}
+
+/// The grid of scene `d`: its exponent `e` and its origin, the centre of the drawn mesh's box
+/// (`SceneDesc::drawn_centre`) rounded to a multiple of `2^-e`, so that moving the origin
+/// moves every grid point by whole units. `e` is the largest exponent that keeps each drawn
+/// vertex and the eye within `MAX_COORD` of that origin. A scene whose drawn box holds the
+/// scene's origin and whose eye lies farthest (the course scene) gets the same grid points,
+/// less a whole offset, and so the same pixels, as from the scene's own origin; a mesh of
+/// size 1 at 10^6 units from it keeps 28 bits instead of 8.
+pub fn grid(d: &SceneDesc) -> (i32, [f64; 3]) {
+    let centre = d.drawn_centre();
+    let mut e = grid_exponent(d.reach_from(centre));
+    loop {
+        let s = 2f64.powi(e);
+        // A centre of 2^52 grid units or more (or beyond f64) is a whole number of them.
+        let origin = centre.map(|c| {
+            let g = c * s;
+            if g.abs() < (1u64 << 52) as f64 {
+                g.round() / s
+            } else {
+                c
+            }
+        });
+        // Rounding moved the origin by at most half a unit: one less bit, at most, is enough.
+        if e <= -1000 || d.reach_from(origin) * s <= MAX_COORD as f64 {
+            return (e, origin);
+        }
+        e -= 1;
+    }
 }
 
 /// The largest `e` with `max * 2^e <= 2^28` (0 for an empty or all-zero scene), within ±1000.

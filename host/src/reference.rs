@@ -166,20 +166,16 @@ pub fn render_reference_gaps(
     (img, gaps)
 }
 
-/// The exponent `e` of the scene's largest coordinate (vertices and eye), `2^e <= |c| < 2^(e+1)`,
-/// 0 for an all-zero scene. Every point (vertices, eye, look-at point, lights, the near plane)
-/// is multiplied by `2^-e` before it becomes f32, so the mesh's coordinates are below 2 and its
-/// cross products neither overflow f32 (at 1e30, squared edges would be 1e60) nor vanish (at
-/// 1e-30). The image does not depend on the scale (rule 2 takes ratios, rules 6 and 7 unit
-/// vectors), and scaling by a power of two is exact in floating point: where nothing
-/// overflowed or underflowed, the pixels are the same as unscaled.
-fn unit_exponent(scene: &SceneDesc) -> i32 {
-    let largest = scene
-        .positions
-        .iter()
-        .chain([&scene.eye])
-        .flatten()
-        .fold(0.0f64, |m, c| m.max(c.abs()));
+/// The exponent `e` of the largest coordinate of a drawn vertex or the eye from `origin`,
+/// `2^e <= |c| < 2^(e+1)`, 0 for an all-zero scene. Every point (vertices, eye, look-at point,
+/// lights, the near plane) is taken from `origin` (the drawn mesh's centre) in f64 and
+/// multiplied by `2^-e` before it becomes f32, so the mesh's coordinates are below 2: f32 keeps
+/// its 24 bits for a mesh far from the scene's origin (at 10^6 units, f32 steps by 0.06), and
+/// its cross products neither overflow (at 1e30, squared edges would be 1e60) nor vanish (at
+/// 1e-30). The image depends on neither (rule 1 takes differences, rule 2 ratios, rules 6 and
+/// 7 unit vectors).
+fn unit_exponent(scene: &SceneDesc, origin: [f64; 3]) -> i32 {
+    let largest = scene.reach_from(origin);
     if largest > 0.0 && largest.is_finite() {
         largest.log2().floor() as i32
     } else {
@@ -197,9 +193,11 @@ fn render(
 ) -> (RefImage, Vec<f32>, Option<Vec<f32>>) {
     let [w, h] = scene.image;
     let (wf, hf) = (w as f32, h as f32);
-    // Points in scene units times 2^-e (see `unit_exponent`): the same image at any scale.
-    let unit = 2f64.powi(-unit_exponent(scene));
-    let point = |p: [f64; 3]| f32s(p.map(|c| c * unit));
+    // Points from the drawn mesh's centre, in scene units times 2^-e (see `unit_exponent`):
+    // the same image at any scale and place.
+    let origin = scene.drawn_centre();
+    let unit = 2f64.powi(-unit_exponent(scene, origin));
+    let point = |p: [f64; 3]| f32s([0, 1, 2].map(|k| (p[k] - origin[k]) * unit));
     let near = near * unit;
     let positions: Vec<V3> = scene.positions.iter().map(|&p| point(p)).collect();
     let colors: Vec<V3> = scene.colors.iter().map(|&c| f32s(c)).collect();

@@ -213,6 +213,47 @@ impl SceneDesc {
     }
 }
 
+impl SceneDesc {
+    /// The centre of the box around the vertices that triangles use (the origin with no
+    /// triangles). Renderers put their origin there, so that a mesh far from the scene's
+    /// origin keeps its precision; a vertex no triangle uses sets nothing.
+    pub fn drawn_centre(&self) -> [f64; 3] {
+        match self.drawn_box() {
+            Some((lo, hi)) => [0, 1, 2].map(|k| lo[k] / 2.0 + hi[k] / 2.0),
+            None => [0.0; 3],
+        }
+    }
+
+    /// The largest distance along an axis from `origin` to a vertex a triangle uses or to the
+    /// eye: what a grid centred at `origin` must reach.
+    pub fn reach_from(&self, origin: [f64; 3]) -> f64 {
+        let mut points = vec![self.eye];
+        if let Some((lo, hi)) = self.drawn_box() {
+            points.extend([lo, hi]);
+        }
+        points
+            .iter()
+            .flat_map(|p| (0..3).map(move |k| (p[k] - origin[k]).abs()))
+            .fold(0.0, f64::max)
+    }
+
+    /// The box `(lo, hi)` around the vertices that triangles use; `None` with no triangles.
+    fn drawn_box(&self) -> Option<([f64; 3], [f64; 3])> {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for &i in self.triangles.iter().flatten() {
+            let Some(p) = self.positions.get(i as usize) else {
+                continue;
+            };
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        (lo[0] <= hi[0]).then_some((lo, hi))
+    }
+}
+
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }

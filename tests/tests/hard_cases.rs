@@ -476,6 +476,44 @@ fn up_nearly_parallel_to_an_oblique_view_axis() {
     }
 }
 
+/// A mesh far from the scene's origin renders as it does at the origin: both renderers take
+/// points from the drawn mesh's centre (at 10^6 units away the core had kept 8 bits of a unit
+/// and f32 steps by 0.06; both were 1.6 levels off on average, then thousands of pixels by
+/// more than 16). A vertex no triangle uses, however far, changes no pixel.
+#[test]
+fn mesh_far_from_the_origin() {
+    let mut s = empty_scene([96, 96]);
+    add_sphere(&mut s, [0.3, -0.2, 0.5], 2.0, [0.8, 0.6, 0.5]);
+    add_quad(
+        &mut s,
+        [
+            [-4.0, -4.0, -2.0],
+            [4.0, -4.0, -2.0],
+            [4.0, 4.0, -2.0],
+            [-4.0, 4.0, -2.0],
+        ],
+        [0.3, 0.5, 0.9],
+    );
+    s.eye = [1.0, 2.0, 9.0];
+    s.sensor = [0.8, 0.8];
+    let at_origin = core_image(&s, opts(Shading::Phong, Components::ALL)).unwrap();
+    for offset in [[1e6, -2e5, 3e5], [0.0, -3e9, 1e12]] {
+        let mut far = s.clone();
+        let moved = |p: [f64; 3]| [0, 1, 2].map(|k| p[k] + offset[k]);
+        far.positions.iter_mut().for_each(|p| *p = moved(*p));
+        far.eye = moved(s.eye);
+        far.lookat = moved(s.lookat);
+        far.lights[0].position = moved(s.lights[0].position);
+        both_within(&format!("mesh at {offset:?}"), &far);
+    }
+    let mut unused = s.clone();
+    unused.positions.push([1e9, 0.0, 0.0]);
+    unused.colors.push([1.0; 3]);
+    let img = core_image(&unused, opts(Shading::Phong, Components::ALL)).unwrap();
+    assert!(img.rgb == at_origin.rgb, "an unused vertex changed pixels");
+    both_within("an unused vertex at 1e9", &unused);
+}
+
 /// A triangle a thousandth of a unit across, seen from closer than its size, fills the view:
 /// the side planes clip it to a polygon whose diagonal runs through pixel centres (the
 /// widened frustum's corners). Both renderers cover every pixel: the reference evaluates each
