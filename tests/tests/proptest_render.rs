@@ -1,5 +1,6 @@
-//! Random small scenes through the core (overflow checks on), at scales from 1e-30 to 1e30: no
-//! panic, no overflow, and the image within a stated tolerance of the f32 reference.
+//! Random small scenes through the core (overflow checks on), at scales from 1e-30 to 1e30 and
+//! up to 10^6 times their size from the scene's origin: no panic, no overflow, and the image
+//! within a stated tolerance of the f32 reference.
 //!
 //! Tolerance (random scenes have slivers, near-ties on edges and grazing light, so it is looser
 //! than the course scene's): of the pixels both images draw, at most 2% + 2 are outliers (a
@@ -50,7 +51,7 @@ fn point(scale: f64) -> impl Strategy<Value = [f64; 3]> {
 
 prop_compose! {
     fn scene()(
-        exp in -30i32..31,
+        exp in -30i32..31, away in 0i32..7, away_dir in point(1.0),
         w in 1usize..96, h in 1usize..96,
         nv in 3usize..14,
         seed_tris in proptest::collection::vec((0usize..100, 0usize..100, 0usize..100), 1..24),
@@ -61,7 +62,9 @@ prop_compose! {
         ka in 0.0f64..1.0, kd in 0.0f64..1.5, ks in 0.0f64..1.5, n in 0u32..64, ia in 0.0f64..1.0,
     ) -> SceneDesc {
         let s = 10f64.powi(exp);
-        let m = |p: [f64; 3], k: f64| p.map(|c| c * k * s);
+        // Every point moved by up to 10^6 times the scene's size (the same image).
+        let offset = away_dir.map(|c| c * 10f64.powi(away) * s);
+        let m = |p: [f64; 3], k: f64| [0, 1, 2].map(|i| p[i] * k * s + offset[i]);
         let positions: Vec<[f64; 3]> = raw[..nv].iter().map(|(p, _)| m(*p, 1.0)).collect();
         let colors = raw[..nv].iter().map(|(_, c)| *c).collect();
         let triangles = seed_tris.iter().map(|&(a, b, c)| [(a % nv) as u32, (b % nv) as u32, (c % nv) as u32]).collect();
@@ -80,10 +83,11 @@ prop_compose! {
 
 /// Whether a vertex of a triangle sees a light within 2^-10 of `N.L = 0` (see the module).
 fn grazing(scene: &SceneDesc) -> bool {
+    let o = scene.drawn_centre(); // f32 keeps the mesh's bits from there
     let p: Vec<[f32; 3]> = scene
         .positions
         .iter()
-        .map(|v| v.map(|c| c as f32))
+        .map(|v| [0, 1, 2].map(|k| (v[k] - o[k]) as f32))
         .collect();
     let normals = fixshade::reference::vertex_normals(&p, &scene.triangles);
     scene.triangles.iter().flatten().any(|&i| {
