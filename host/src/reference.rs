@@ -2,9 +2,19 @@
 //! (the core's crate docs) with std's f32 maths. It shares no rendering code with the core:
 //! triangles are clipped against the near plane and the view frustum (widened by two pixels),
 //! then filled by testing each pixel centre of the bounding box against the three edge
-//! functions (top-left rule), with perspective-correct barycentrics and an f32 z-buffer. The
-//! camera's axes alone are found in f64 (`SceneDesc::camera_axes`, once a frame, as the core's
-//! inputs are), since f32 cancellation turns the image when `up` is near the view axis.
+//! functions (top-left rule), with perspective-correct barycentrics and an f32 z-buffer.
+//!
+//! Points, normals, colours, the pixels' interpolation and the light are f32. The geometry
+//! ahead of the pixels is f64, since f32 fails there on valid scenes:
+//! - the camera's axes (`SceneDesc::camera_axes`, once a frame, as the core's inputs are):
+//!   f32 cancellation turns the image when `up` is near the view axis;
+//! - camera coordinates, the clipper and the projection of each corner (from its f32 point):
+//!   clipped in f32, a triangle far larger than its distance from the eye (a ground plane of
+//!   10^6 units under the camera) gets corners on the near plane far from where they belong,
+//!   and cracks across the image.
+//!
+//! A Phong pixel's point is found on the pixel's ray at its depth, not interpolated from the
+//! corners' points, which cancel where they are far larger than it.
 
 use crate::scene::SceneDesc;
 use fixshade_core::{Components, Culling, Options, Shading};
@@ -117,20 +127,39 @@ impl Lighting {
     }
 }
 
-/// A polygon vertex in camera space with its attributes.
+/// The camera's axes and lens, for the ray through a point of the screen.
+struct View {
+    /// `[r, u, f]`.
+    axes: [V3; 3],
+    /// A pixel's width and height in `x/z` and `y/z`.
+    pixel: [f32; 2],
+    /// Half the sensor's width and height in `x/z` and `y/z`.
+    half: [f32; 2],
+}
+
+impl View {
+    /// The ray through screen point `p` (pixels), in world axes, one unit of camera depth
+    /// long: the pinhole (rule 2) inverted.
+    fn ray(&self, p: [f32; 2]) -> V3 {
+        let x = p[0] * self.pixel[0] - self.half[0];
+        let y = self.half[1] - p[1] * self.pixel[1];
+        let [r, u, f] = self.axes;
+        add(add(scale(r, x), scale(u, y)), f)
+    }
+}
+
+/// A polygon vertex in camera space (f64, see `render`) with its attributes.
 #[derive(Clone, Copy)]
 struct Corner {
-    cam: V3,
-    world: V3,
+    cam: [f64; 3],
     normal: V3,
     color: V3,
 }
 
-fn lerp_corner(a: &Corner, b: &Corner, t: f32) -> Corner {
-    let l = |x: V3, y: V3| add(x, scale(sub(y, x), t));
+fn lerp_corner(a: &Corner, b: &Corner, t: f64) -> Corner {
+    let l = |x: V3, y: V3| add(x, scale(sub(y, x), t as f32));
     Corner {
-        cam: l(a.cam, b.cam),
-        world: l(a.world, b.world),
+        cam: [0, 1, 2].map(|k| a.cam[k] + (b.cam[k] - a.cam[k]) * t),
         normal: l(a.normal, b.normal),
         color: l(a.color, b.color),
     }
@@ -192,7 +221,6 @@ fn render(
     track_second: bool,
 ) -> (RefImage, Vec<f32>, Option<Vec<f32>>) {
     let [w, h] = scene.image;
-    let (wf, hf) = (w as f32, h as f32);
     // Points from the drawn mesh's centre, in scene units times 2^-e (see `unit_exponent`):
     // the same image at any scale and place.
     let origin = scene.drawn_centre();
@@ -203,12 +231,16 @@ fn render(
     let colors: Vec<V3> = scene.colors.iter().map(|&c| f32s(c)).collect();
     let normals = vertex_normals(&positions, &scene.triangles);
     let eye = point(scene.eye);
-    // The axes in f64, rounded to f32 for the frame (see `SceneDesc::camera_axes`); a scene
-    // that passed `validate` has them.
-    let [r, u, f] = scene.camera_axes().unwrap_or_default().map(f32s);
+    // The axes from `SceneDesc::camera_axes` (a scene that passed `validate` has them). Camera
+    // coordinates, the clipper and the projection run in f64 on the f32 points: a triangle
+    // 10^6 times the near plane's distance across, clipped there in f32, puts its corner on the
+    // near plane off by more than that distance, and the polygon's edges across the image.
+    let [r, u, f] = scene.camera_axes().unwrap_or_default();
+    let eye64 = eye.map(f64::from);
     let to_cam = |p: V3| {
-        let d = sub(p, eye);
-        [dot(r, d), dot(u, d), dot(f, d)]
+        let d = [0, 1, 2].map(|k| f64::from(p[k]) - eye64[k]);
+        let dot = |a: [f64; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
+        [dot(r), dot(u), dot(f)]
     };
     let comps = options.components;
     let lighting = Lighting {
@@ -244,16 +276,22 @@ fn render(
     } else {
         colors.clone()
     };
-    let focal = scene.focal as f32;
-    let (sw, sh) = (scene.sensor[0] as f32, scene.sensor[1] as f32);
+    let focal = scene.focal;
+    let [sw, sh] = scene.sensor;
+    let (wd, hd) = (w as f64, h as f64);
+    let view = View {
+        axes: [r, u, f].map(f32s),
+        pixel: [sw / (wd * focal), sh / (hd * focal)].map(|v| v as f32),
+        half: [sw / (2.0 * focal), sh / (2.0 * focal)].map(|v| v as f32),
+    };
     // Frustum planes widened by two pixels: a.cam >= 0 inside.
-    let (mx, my) = (sw / 2.0 + 2.0 * sw / wf, sh / 2.0 + 2.0 * sh / hf);
-    let planes: [Box<dyn Fn(V3) -> f32>; 5] = [
-        Box::new(move |c: V3| c[2] - near as f32),
-        Box::new(move |c: V3| mx * c[2] - focal * c[0]),
-        Box::new(move |c: V3| mx * c[2] + focal * c[0]),
-        Box::new(move |c: V3| my * c[2] - focal * c[1]),
-        Box::new(move |c: V3| my * c[2] + focal * c[1]),
+    let (mx, my) = (sw / 2.0 + 2.0 * sw / wd, sh / 2.0 + 2.0 * sh / hd);
+    let planes: [Box<dyn Fn([f64; 3]) -> f64>; 5] = [
+        Box::new(move |c: [f64; 3]| c[2] - near),
+        Box::new(move |c: [f64; 3]| mx * c[2] - focal * c[0]),
+        Box::new(move |c: [f64; 3]| mx * c[2] + focal * c[0]),
+        Box::new(move |c: [f64; 3]| my * c[2] - focal * c[1]),
+        Box::new(move |c: [f64; 3]| my * c[2] + focal * c[1]),
     ];
     let bg = scene
         .background
@@ -278,7 +316,6 @@ fn render(
             .iter()
             .map(|&i| Corner {
                 cam: to_cam(positions[i]),
-                world: positions[i],
                 normal: normals[i],
                 color: vertex_color[i],
             })
@@ -307,10 +344,10 @@ fn render(
         let screen: Vec<[f32; 2]> = poly
             .iter()
             .map(|c| {
-                let z = c.cam[2].max(near as f32);
+                let z = c.cam[2].max(near);
                 let xs = focal * c.cam[0] / z;
                 let ys = focal * c.cam[1] / z;
-                [(xs + sw / 2.0) * wf / sw, (sh / 2.0 - ys) * hf / sh]
+                [(xs + sw / 2.0) * wd / sw, (sh / 2.0 - ys) * hd / sh].map(|v| v as f32)
             })
             .collect();
         for k in 1..poly.len() - 1 {
@@ -321,23 +358,22 @@ fn render(
                 second.as_deref_mut(),
                 &tri.map(|i| screen[i]),
                 &tri.map(|i| poly[i]),
-                gouraud,
-                &lighting,
+                (!gouraud).then_some((&lighting, &view)),
             );
         }
     }
     (img, zbuf, second)
 }
 
-/// Fills one triangle with the half-space test.
+/// Fills one triangle with the half-space test; `phong` gives the light and view for per-pixel
+/// light, or `None` for Gouraud (the corners' colours are lit).
 fn fill(
     img: &mut RefImage,
     zbuf: &mut [f32],
     mut second: Option<&mut [f32]>,
     s: &[[f32; 2]; 3],
     c: &[Corner; 3],
-    gouraud: bool,
-    lighting: &Lighting,
+    phong: Option<(&Lighting, &View)>,
 ) {
     let raw = |a: [f32; 2], b: [f32; 2], p: [f32; 2]| {
         (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
@@ -391,7 +427,7 @@ fn fill(
         .fold(f32::NEG_INFINITY, f32::max)
         .ceil()
         .min(img.height as f32)) as usize;
-    let inv_z = c.map(|c| 1.0 / c.cam[2]);
+    let inv_z = c.map(|c| 1.0 / c.cam[2] as f32);
     let edges = [(1, 2), (2, 0), (0, 1)]; // edge opposite vertex k
     for y in y0..y1 {
         for x in x0..x1 {
@@ -431,10 +467,15 @@ fn fill(
                 o
             };
             let color = mix(&|c| c.color);
-            let i = if gouraud {
-                color
-            } else {
-                lighting.intensity(mix(&|c| c.world), mix(&|c| c.normal), color)
+            let i = match phong {
+                None => color, // Gouraud: the lit colour
+                Some((lighting, view)) => {
+                    // The point on the pixel's ray at its depth: interpolated from the corners'
+                    // points instead, it is lost to cancellation where they are far larger
+                    // than it (a triangle of 10^6 units in front of a scene of 1).
+                    let at = add(lighting.eye, scale(view.ray(p), z));
+                    lighting.intensity(at, mix(&|c| c.normal), color)
+                }
             };
             img.rgb[slot] = i.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
             img.covered[slot] = true;

@@ -171,6 +171,25 @@ fn triangle_far_larger_than_the_screen() {
     both_within("1e6 triangle", &s);
 }
 
+/// A ground plane 10^6 units across under the camera, crossing the near plane, with a sphere
+/// on it: the plane's corners are 10^7 times the near plane's distance from the eye. (The f32
+/// reference, clipping in f32, put the plane's corners on the near plane far off and left
+/// cracks across the image, a column at its right edge and the plane's diagonal.)
+#[test]
+fn ground_plane_far_larger_than_the_screen_crossing_the_near_plane() {
+    let mut s = empty_scene([256, 192]);
+    add_sphere(&mut s, [0.0, 0.0, 0.0], 1.0, [0.9, 0.5, 0.3]);
+    let (r, y) = (1e6, -1.0);
+    add_quad(
+        &mut s,
+        [[-r, y, -r], [-r, y, r], [r, y, r], [r, y, -r]],
+        [0.6, 0.7, 0.8],
+    );
+    s.eye = [0.3, 1.5, 6.0];
+    s.sensor = [1.0, 0.75];
+    both_within("ground plane of 1e6 under the camera", &s);
+}
+
 /// The widest image with a triangle clipped at the guard band on both sides (the image is 80
 /// units wide at the triangle, the guard band 320, the triangle 800), coloured from corner to
 /// corner: its fan's corners lie 2^14 pixels from the image's centre, so its spans start up
