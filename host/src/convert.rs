@@ -7,7 +7,7 @@
 //! precision. The image depends on neither (only differences reach the camera, and only ratios
 //! the projection), which is what makes the scale window work.
 
-use crate::scene::{SceneDesc, SceneError};
+use crate::scene::{light_offset, SceneDesc, SceneError};
 use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};
 use fixshade_core::{
     vertex_normals, Camera, Color, Frame, Lens, Light, Material, Mesh, Normal, Options, Position,
@@ -73,11 +73,7 @@ impl CoreScene {
                 // A light beyond the light grid moves along its direction to the grid's edge:
                 // seen from any point of the mesh (within 2^28) its direction changes by at
                 // most 2^-31 radians.
-                let mut p = [0, 1, 2].map(|k| (l.position[k] - origin[k]) * s);
-                let m = p.iter().fold(0.0f64, |a, c| a.max(c.abs()));
-                if m > MAX_LIGHT_COORD as f64 {
-                    p = p.map(|c| c * (MAX_LIGHT_COORD as f64 / m));
-                }
+                let p = light_offset(l.position, origin, s, MAX_LIGHT_COORD as f64);
                 Light {
                     position: p
                         .map(|c| (c.round() as i64).clamp(-MAX_LIGHT_COORD, MAX_LIGHT_COORD)),

@@ -16,7 +16,7 @@
 //! A Phong pixel's point is found on the pixel's ray at its depth, not interpolated from the
 //! corners' points, which cancel where they are far larger than it.
 
-use crate::scene::SceneDesc;
+use crate::scene::{light_offset, SceneDesc};
 use fixshade_core::{Components, Culling, Options, Shading};
 
 type V3 = [f32; 3];
@@ -263,7 +263,14 @@ fn render(
         lights: scene
             .lights
             .iter()
-            .map(|l| (point(l.position), f32s(l.intensity)))
+            // Beyond 2^100 (f32 holds 2^128), along its direction: a turn of 2^-99 radians.
+            .map(|l| {
+                let far = 2f64.powi(100);
+                (
+                    f32s(light_offset(l.position, origin, unit, far)),
+                    f32s(l.intensity),
+                )
+            })
             .collect(),
         eye,
     };

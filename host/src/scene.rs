@@ -163,7 +163,39 @@ impl SceneDesc {
             }
         }
         finite3(&self.background, "background colour")?;
+        let reach = self.reach_from(self.drawn_centre());
+        if !reach.is_finite() {
+            return err(
+                "the drawn vertices and the eye lie too far apart: their distance overflows f64",
+            );
+        }
+        if reach > 0.0 && reach < MIN_REACH {
+            return err(format!(
+                "the scene is too small: its drawn vertices and eye lie within {reach:e} units of \
+                 their centre, and at least {MIN_REACH:e} (2^-960) is needed"
+            ));
+        }
         Ok(())
+    }
+}
+
+/// The least extent of a scene (its drawn vertices and eye from their centre) that both
+/// renderers take: the core's grid exponent (at most 1000, so that `2^e` stays finite) still
+/// gives it 2^28 steps, with room to spare, and the reference's scale factor stays finite.
+const MIN_REACH: f64 = f64::from_bits((1023 - 960) << 52); // 2^-960
+
+/// Light `l` from `origin` times `scale`, moved along its direction from `origin` to `limit`
+/// (largest coordinate) when farther: seen from a point within `r` of `origin` its direction
+/// then changes by at most about `r / limit` radians. Works in halves, so that nothing
+/// overflows for any finite `l` and `origin`; below the limit the result is `(l - origin)
+/// scale` exactly.
+pub fn light_offset(l: [f64; 3], origin: [f64; 3], scale: f64, limit: f64) -> [f64; 3] {
+    let half = [0, 1, 2].map(|k| l[k] / 2.0 - origin[k] / 2.0);
+    let m = half.iter().fold(0.0f64, |a, c| a.max(c.abs()));
+    if m * 2.0 * scale > limit {
+        half.map(|c| c * (limit / m))
+    } else {
+        half.map(|c| c * 2.0 * scale)
     }
 }
 

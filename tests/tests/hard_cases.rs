@@ -305,9 +305,11 @@ fn light_at_a_vertex_and_light_very_far_away() {
         intensity: [1.0; 3],
     }];
     both_within("light at vertex", &s);
-    for far in [1e9, 1e15, 1e30] {
+    // Beyond 1e38 a light leaves f32's range, and at 1e300 its grid coordinates overflow f64
+    // before they are moved to the grid's edge (both renderers had lit nothing right).
+    for far in [1e9, 1e15, 1e30, 1e39, 1e300, f64::MAX] {
         s.lights = vec![LightDesc {
-            position: [far, far, far],
+            position: [far, -far, far],
             intensity: [1.0; 3],
         }];
         both_within(&format!("light at {far:e}"), &s);

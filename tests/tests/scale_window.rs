@@ -67,14 +67,27 @@ fn scale_window_with_sixteen_bit_depth() {
     }
 }
 
-/// Far beyond the window: the built-in scene at 1e-30 and 1e30 of its size. Squared edges there
-/// leave f32's range (1e60 overflows it, 1e-60 vanishes), so the reference renders points
-/// scaled by a power of two; both renderers must still give the image of scale 1.
+/// Far beyond the window: the built-in scene at 1e-30 and 1e30 of its size, and at the ends of
+/// f64's range that the renderers take (1e-289 and 1e300). Squared edges there leave f32's
+/// range (1e60 overflows it, 1e-60 vanishes), so the reference renders points scaled by a
+/// power of two; both renderers must still give the image of scale 1. Smaller than 2^-960 (the
+/// core's grid would need `2^e` beyond f64), a scene is refused by name, as is one whose
+/// points lie farther apart than f64 holds.
 #[test]
-fn scales_of_1e_minus30_and_1e30_render_the_same_image() {
+fn scales_far_beyond_the_window_render_the_same_image() {
     let mut scene = fixshade::load::default_scene().unwrap();
     scene.image = [128, 128];
-    for s in [1e-30, 1e30] {
+    let e = fixshade::core_image(
+        &scaled(&scene, 1e-300),
+        opts(SHADERS[0], fixshade_core::Components::ALL),
+    );
+    assert!(e.unwrap_err().0.contains("too small"));
+    let mut apart = scaled(&scene, 1e300);
+    apart.eye = [f64::MAX, 0.0, 0.0];
+    apart.positions[0] = [-f64::MAX, 0.0, 0.0];
+    let e = fixshade::core_image(&apart, opts(SHADERS[0], fixshade_core::Components::ALL));
+    assert!(e.unwrap_err().0.contains("too far apart"));
+    for s in [1e-30, 1e30, 1e-289, 1e300] {
         let d = scaled(&scene, s);
         for shading in SHADERS {
             let o = opts(shading, fixshade_core::Components::ALL);
