@@ -231,10 +231,8 @@ fn render(
     let colors: Vec<V3> = scene.colors.iter().map(|&c| f32s(c)).collect();
     let normals = vertex_normals(&positions, &scene.triangles);
     let eye = point(scene.eye);
-    // The axes from `SceneDesc::camera_axes` (a scene that passed `validate` has them). Camera
-    // coordinates, the clipper and the projection run in f64 on the f32 points: a triangle
-    // 10^6 times the near plane's distance across, clipped there in f32, puts its corner on the
-    // near plane off by more than that distance, and the polygon's edges across the image.
+    // The axes from `SceneDesc::camera_axes` (a scene that passed `validate` has them); camera
+    // coordinates, the clipper and the projection in f64 on the f32 points (see the module).
     let [r, u, f] = scene.camera_axes().unwrap_or_default();
     let eye64 = eye.map(f64::from);
     let to_cam = |p: V3| {

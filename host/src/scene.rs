@@ -220,6 +220,7 @@ fn coefficient(v: f64, what: &str) -> Result<(), SceneError> {
 /// to worse than 2^-12 radians (rounding noise, for inputs meant to be parallel).
 const MIN_UP_SINE: f64 = 1.0 / (1u64 << 40) as f64;
 
+/// Where both renderers start from: the camera's axes and the drawn mesh's place, in f64.
 impl SceneDesc {
     /// The camera's unit axes `[r, u, f]` by the contract (rule 1), in f64: `f` along
     /// `lookat - eye`, `u` the part of `up` across `f`, `r = f x u`. `None` when `eye` and
@@ -243,9 +244,7 @@ impl SceneDesc {
         ];
         Some([r, u, f])
     }
-}
 
-impl SceneDesc {
     /// The centre of the box around the vertices that triangles use (the origin with no
     /// triangles). Renderers put their origin there, so that a mesh far from the scene's
     /// origin keeps its precision; a vertex no triangle uses sets nothing.
