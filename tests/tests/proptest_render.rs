@@ -57,6 +57,7 @@ prop_compose! {
         seed_tris in proptest::collection::vec((0usize..100, 0usize..100, 0usize..100), 1..24),
         raw in proptest::collection::vec((point(1.0), [0.0f64..2.0, 0.0f64..2.0, 0.0f64..2.0]), 14),
         eye_dir in point(1.0), eye_dist in 1.5f64..8.0, look in point(0.3), up in point(1.0),
+        up_near in proptest::option::weighted(0.2, 1i32..10),
         focal in 0.2f64..3.0, sensor in (0.2f64..2.0, 0.2f64..2.0),
         lights in proptest::collection::vec((point(1.0), 0.5f64..1e6, [0.0f64..3.0, 0.0f64..3.0, 0.0f64..3.0]), 1..5),
         ka in 0.0f64..1.0, kd in 0.0f64..1.5, ks in 0.0f64..1.5, n in 0u32..64, ia in 0.0f64..1.0,
@@ -70,9 +71,15 @@ prop_compose! {
         let triangles = seed_tris.iter().map(|&(a, b, c)| [(a % nv) as u32, (b % nv) as u32, (c % nv) as u32]).collect();
         let len = (eye_dir.iter().map(|c| c * c).sum::<f64>()).sqrt().max(1e-3);
         let eye = m(eye_dir.map(|c| c / len), eye_dist);
+        let lookat = m(look, 1.0);
+        // Sometimes `up` within 10^-k radians of the view axis (about: `up` itself is the tilt).
+        let up = match up_near {
+            Some(k) => [0, 1, 2].map(|i| lookat[i] - eye[i] + up[i] * 10f64.powi(-k) * eye_dist * s),
+            None => up,
+        };
         SceneDesc {
             positions, colors, triangles,
-            eye, lookat: m(look, 1.0), up,
+            eye, lookat, up,
             focal, sensor: [sensor.0, sensor.1], image: [w, h],
             ka, kd, ks, n: n as f64, ambient: [ia; 3],
             lights: lights.iter().map(|(p, d, i)| LightDesc { position: m(*p, *d), intensity: *i }).collect(),
@@ -110,14 +117,9 @@ fn on_screen(scene: &SceneDesc) -> Vec<Option<[[f64; 2]; 3]>> {
     type V = [f64; 3];
     let sub = |a: V, b: V| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let dot = |a: V, b: V| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let unit = |a: V| a.map(|c| c / dot(a, a).sqrt());
-    let f = unit(sub(scene.lookat, scene.eye));
-    let u = unit(sub(scene.up, f.map(|c| c * dot(scene.up, f))));
-    let r = [
-        f[1] * u[2] - f[2] * u[1],
-        f[2] * u[0] - f[0] * u[2],
-        f[0] * u[1] - f[1] * u[0],
-    ];
+    let Some([r, u, f]) = scene.camera_axes() else {
+        return vec![None; scene.triangles.len()];
+    };
     let ([sw, sh], [w, h]) = (scene.sensor, scene.image.map(|p| p as f64));
     let screen = |p: V| {
         let q = sub(p, scene.eye);
