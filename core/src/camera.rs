@@ -28,7 +28,11 @@ impl Camera {
     /// `eye` must lie within the grid (±`MAX_COORD`); `target` and `up` may be any `i32`
     /// vectors (only their directions from the eye matter). `near` is the near-plane distance in
     /// grid units. Errors: `eye == target`, `up` zero or exactly parallel to the view direction
-    /// (tested exactly, in integers; a nearly parallel `up` is valid), `near <= 0`.
+    /// (tested exactly, in integers; a nearly parallel `up` is valid), `near <= 0`. The axes are
+    /// exact for the inputs given, but an `up` within a small angle `a` of the view direction
+    /// sets the image's turn only to about `2^-31 / a` radians of `up`'s own rounding; where
+    /// that matters, pass `up`'s part across the view direction instead (the same axes), as
+    /// the host's conversion does.
     ///
     /// ```
     /// use fixshade_core::Camera;
