@@ -222,6 +222,16 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
         s.camera.near(),
         s.near_in_scene_units()
     );
+    if let Some(g) = crate::convert::grid_error(desc) {
+        let _ = writeln!(
+            o,
+            "grid error: vertices in view move by up to {:.3} pixels on the grid ({} of {} by more than half a pixel{})",
+            g.max_pixels,
+            g.moved,
+            g.in_view,
+            if g.is_visible() { ": visible" } else { "" }
+        );
+    }
     let _ = writeln!(
         o,
         "flash for baked data: {flash} bytes (positions {}, normals {}, colours {}, indices {}, row bytes {v}, top row bytes {t})",

@@ -286,6 +286,67 @@ pub fn grid(d: &SceneDesc) -> (i32, [f64; 3]) {
     }
 }
 
+/// How far the core's grid moves a scene's vertices on screen (see [`grid_error`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridError {
+    /// The grid's step in scene units, `2^-e`.
+    pub step: f64,
+    /// Drawn vertices in front of the near plane whose point projects into the image.
+    pub in_view: usize,
+    /// Those of them that rounding to the grid may move by more than half a pixel.
+    pub moved: usize,
+    /// The most any of them may move, in pixels.
+    pub max_pixels: f64,
+}
+
+impl GridError {
+    /// Whether the image may be visibly off: more than 1% of the vertices in view may move by
+    /// more than half a pixel (a scene whose extent dwarfs the detail in view, such as a plane
+    /// 10^7 units across under a mesh of 1: the grid's 28 bits cannot hold both).
+    pub fn is_visible(&self) -> bool {
+        self.moved * 100 > self.in_view
+    }
+}
+
+/// How far rounding to the core's grid (`grid`) may move the drawn vertices in view, in pixels:
+/// a vertex moves by up to half a step along each axis, so its screen position by up to
+/// `step/2 k (1 + |x/z|) / z` across (`k` the lens's pixels per unit of `x/z`) and likewise
+/// down. `None` for a scene without camera axes (`validate` refuses it).
+pub fn grid_error(d: &SceneDesc) -> Option<GridError> {
+    let [r, u, f] = d.camera_axes()?;
+    let (e, _) = grid(d);
+    let step = 2f64.powi(-e);
+    let near = DEFAULT_NEAR as f64 * step;
+    let [w, h] = d.image.map(|p| p as f64);
+    let (kx, ky) = (d.focal * w / d.sensor[0], d.focal * h / d.sensor[1]);
+    let mut drawn = vec![false; d.positions.len()];
+    for &i in d.triangles.iter().flatten() {
+        if let Some(v) = drawn.get_mut(i as usize) {
+            *v = true;
+        }
+    }
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let mut out = GridError {
+        step,
+        in_view: 0,
+        moved: 0,
+        max_pixels: 0.0,
+    };
+    for (p, _) in d.positions.iter().zip(&drawn).filter(|(_, &used)| used) {
+        let q = [0, 1, 2].map(|k| p[k] - d.eye[k]);
+        let (x, y, z) = (dot(r, q) / dot(f, q), dot(u, q) / dot(f, q), dot(f, q));
+        let (col, row) = (x * kx + w / 2.0, h / 2.0 - y * ky);
+        if z <= near || !(0.0..=w).contains(&col) || !(0.0..=h).contains(&row) {
+            continue;
+        }
+        let px = step / 2.0 * (kx * (1.0 + x.abs())).max(ky * (1.0 + y.abs())) / z;
+        out.in_view += 1;
+        out.moved += usize::from(px > 0.5);
+        out.max_pixels = out.max_pixels.max(px);
+    }
+    Some(out)
+}
+
 /// The largest `e` with `max * 2^e <= 2^28` (0 for an empty or all-zero scene), within ±1000.
 pub fn grid_exponent(max: f64) -> i32 {
     if max <= 0.0 || !max.is_finite() {

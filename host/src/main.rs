@@ -299,6 +299,9 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             let base = options(opts.shader, &opts.light, opts.cull, precision)?;
             let mut desc = load(opts.scene.as_ref())?;
             resize(&mut desc, &opts.size)?;
+            if !reference {
+                warn_if_grid_coarse(&desc, opts.scene.as_ref());
+            }
             let draw = |o: Options| {
                 if reference {
                     reference_image(&desc, o)
@@ -349,6 +352,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             check_band(band)?;
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, &size)?;
+            warn_if_grid_coarse(&desc, scene.as_ref());
             let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv, band)?;
             write_atomic(&output, text.as_bytes())?;
             println!(
@@ -390,6 +394,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             }
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, &size)?;
+            warn_if_grid_coarse(&desc, scene.as_ref());
             if let Some(what) = growth {
                 if what != "triangles" && what != "size" {
                     return Err(SceneError(format!(
@@ -514,6 +519,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             let (_, precision) = fixshade::bench::precision_named(&precision)?;
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, &size)?;
+            warn_if_grid_coarse(&desc, scene.as_ref());
             let shadings: Vec<(&str, Shading)> = match shader {
                 Some(ShaderArg::Phong) => vec![("phong", Shading::Phong)],
                 Some(ShaderArg::Gouraud) => vec![("gouraud", Shading::Gouraud)],
@@ -581,6 +587,23 @@ fn check_band(band: usize) -> Result<(), SceneError> {
 }
 
 /// Overrides the image size, checked like a scene's own.
+/// Warns on stderr where the core's grid may visibly move the vertices in view (see
+/// `convert::grid_error`): the image is still drawn, and `compare` measures how far off.
+fn warn_if_grid_coarse(desc: &SceneDesc, scene: Option<&PathBuf>) {
+    if let Some(g) = fixshade::convert::grid_error(desc).filter(|g| g.is_visible()) {
+        eprintln!(
+            "fixshade: warning: {}: {} of {} vertices in view may move by more than half a pixel \
+             (up to {:.1}) on the core's grid, whose step of {:e} units the scene's extent sets; \
+             `fixshade compare` measures the error",
+            scene_name(scene),
+            g.moved,
+            g.in_view,
+            g.max_pixels,
+            g.step
+        );
+    }
+}
+
 fn resize(desc: &mut SceneDesc, size: &ImageSize) -> Result<(), SceneError> {
     if let Some(w) = size.width {
         desc.image[0] = w;

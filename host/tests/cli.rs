@@ -649,3 +649,82 @@ fn a_vertex_of_40000_triangles_renders() {
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn a_scene_beyond_the_grid_warns_and_renders() {
+    // A sphere of radius 1 on a plane `r` units across: at 10^7 the grid's step (1/16 unit)
+    // moves the sphere's vertices by about 2 pixels, and every command that draws with the
+    // core says so on stderr, yet draws; at 10^3 it says nothing.
+    let d = dir("grid");
+    let mut sphere = String::new();
+    let (nlat, nlon) = (8, 12);
+    for i in 0..=nlat {
+        let th = std::f64::consts::PI * i as f64 / nlat as f64;
+        for j in 0..nlon {
+            let ph = std::f64::consts::TAU * j as f64 / nlon as f64;
+            let (x, y, z) = (th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin());
+            sphere.push_str(&format!("v {x} {y} {z}\n"));
+        }
+    }
+    for i in 0..nlat {
+        for j in 0..nlon {
+            let a = i * nlon + j + 1;
+            let b = i * nlon + (j + 1) % nlon + 1;
+            sphere.push_str(&format!(
+                "f {a} {b} {}\nf {b} {} {}\n",
+                b + nlon,
+                b + nlon,
+                a + nlon
+            ));
+        }
+    }
+    let base = (nlat + 1) * nlon;
+    for (r, warns) in [(1e7, true), (1e3, false)] {
+        let mut text = sphere.clone();
+        for (x, z) in [(-r, -r), (-r, r), (r, r), (r, -r)] {
+            text.push_str(&format!("v {x} -1 {z}\n"));
+        }
+        text.push_str(&format!(
+            "f {} {} {} {}\n",
+            base + 1,
+            base + 2,
+            base + 3,
+            base + 4
+        ));
+        write(&d, "ground.obj", &text);
+        let toml = write(
+            &d,
+            "ground.toml",
+            "mesh = \"ground.obj\"\n[camera]\neye = [0.5, 1.0, 4.0]\nlookat = [0.0, 0.0, 0.0]\n\
+             up = [0.0, 1.0, 0.0]\nfocal = 50.0\nsensor = [36.0, 36.0]\n[image]\nwidth = 256\n\
+             height = 256\n[material]\nka = 0.1\nkd = 0.8\nks = 0.5\nn = 10\n\
+             [[light]]\nposition = [3.0, 5.0, 4.0]\nintensity = [1.0, 1.0, 1.0]\n",
+        );
+        let out = d.join("ground.png");
+        let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args([
+                "render",
+                toml.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{err}");
+        assert!(out.exists());
+        assert_eq!(
+            err.contains("warning") && err.contains("half a pixel"),
+            warns,
+            "{r}: {err}"
+        );
+        let info = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(["info", toml.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&info.stdout);
+        assert!(text.contains("grid error"), "{text}");
+        assert_eq!(text.contains(": visible"), warns, "{text}");
+        std::fs::remove_file(&out).unwrap();
+    }
+}
