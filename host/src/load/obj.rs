@@ -53,7 +53,7 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, SceneError> {
                     6 => ([nums[0], nums[1], nums[2]], [nums[3], nums[4], nums[5]]),
                     k => {
                         return err(format!(
-                            "line {line_no}: vertex has {k} numbers; 3 (x y z) or 6 (x y z r g b) expected"
+                            "line {line_no}: vertex has {k} numbers; 3 (x y z), 4 (x y z w; w is ignored, as for any polygon mesh) or 6 (x y z r g b) expected"
                         ))
                     }
                 };
@@ -176,6 +176,18 @@ mod tests {
         let m = parse_obj("\u{feff}v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n").unwrap();
         assert_eq!(m.positions.len(), 3);
         assert_eq!(m.triangles, vec![[0, 1, 2]]);
+    }
+
+    #[test]
+    fn a_vertex_weight_is_ignored() {
+        // `v x y z w`: w weighs rational curves; polygon meshes ignore it.
+        let m = parse_obj("v 2 0 0 2\nv 0 1 0 0.5\nv 0 0 1\nf 1 2 3\n").unwrap();
+        assert_eq!(
+            m.positions,
+            vec![[2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        );
+        let e = parse_obj("v 0 0 0 1 1\n").unwrap_err().0;
+        assert!(e.contains("5 numbers") && e.contains("w is ignored"), "{e}");
     }
 
     #[test]
