@@ -225,8 +225,12 @@ pub fn info(desc: &SceneDesc, band_rows: usize) -> Result<String, SceneError> {
     if let Some(g) = crate::convert::grid_error(desc) {
         let _ = writeln!(
             o,
-            "grid error: vertices in view move by up to {:.3} pixels on the grid ({} of {} by more than half a pixel{})",
-            g.max_pixels,
+            "grid error: vertices in view move by up to {} pixels on the grid ({} of {} by more than half a pixel{})",
+            if g.max_pixels >= 0.01 {
+                format!("{:.2}", g.max_pixels)
+            } else {
+                format!("{:.1e}", g.max_pixels)
+            },
             g.moved,
             g.in_view,
             if g.is_visible() { ": visible" } else { "" }
