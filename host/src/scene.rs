@@ -258,13 +258,9 @@ impl SceneDesc {
     /// The largest distance along an axis from `origin` to a vertex a triangle uses or to the
     /// eye: what a grid centred at `origin` must reach.
     pub fn reach_from(&self, origin: [f64; 3]) -> f64 {
-        let mut points = vec![self.eye];
-        if let Some((lo, hi)) = self.drawn_box() {
-            points.extend([lo, hi]);
-        }
-        points
-            .iter()
-            .flat_map(|p| (0..3).map(move |k| (p[k] - origin[k]).abs()))
+        let (lo, hi) = self.drawn_box().unwrap_or((self.eye, self.eye));
+        (0..3)
+            .flat_map(|k| [lo[k], hi[k], self.eye[k]].map(|c| (c - origin[k]).abs()))
             .fold(0.0, f64::max)
     }
 
