@@ -319,6 +319,128 @@ pub fn powi_q30(x: u32, mut n: u32) -> u32 {
     acc
 }
 
+/// Knots of `log2(1 + i / 64)` in Q1.30, `i` in 0..=64 (from 0 to exactly 2^30), for
+/// [`pow_frac_q30`]. Made by the bit-at-a-time logarithm in Q.62 (square the mantissa; each
+/// squaring past 2 gives a one bit), 32 bits then rounded: exact to the last bit. Between two
+/// knots `log2(1 + t)` is within `h^2 / 8 max |f''| = 2^-15 / ln 2` (4.4e-5) of the chord.
+const LOG2_KNOTS: [u32; 65] = {
+    const ONE: u128 = 1 << 62;
+    let mut table = [0u32; 65];
+    let mut i = 0;
+    while i < 65 {
+        // z = 1 + i/64 in [1, 2], Q.62; 32 bits of log2 z past 2^30, then rounded.
+        let mut z = ONE + ((i as u128) << 56);
+        let mut bits: u64 = if z >= 2 * ONE { 1 } else { 0 };
+        if bits == 1 {
+            z >>= 1;
+        }
+        let mut k = 0;
+        while k < 32 {
+            z = (z * z) >> 62; // z < 2^63: the square is below 2^126
+            bits <<= 1;
+            if z >= 2 * ONE {
+                bits |= 1;
+                z >>= 1;
+            }
+            k += 1;
+        }
+        // bits is log2 z in Q.32 (at most 2^32): rounded to Q.30.
+        table[i] = ((bits + 2) >> 2) as u32;
+        i += 1;
+    }
+    table
+};
+
+/// Knots of `2^(-j / 64)` in Q1.31, `j` in 0..=64 (from exactly 2^31 down to 2^30), for
+/// [`pow_frac_q30`]: products of `2^(-2^-k)` for the set bits `k` of `j / 64`, each the
+/// repeated integer square root of 1/2 in Q.62, then rounded. Between two knots `2^-r` is
+/// within `h^2 / 8 max |f''| = 2^-15 ln^2 2` (1.5e-5) of the chord.
+const EXP2_KNOTS: [u32; 65] = {
+    const ONE: u128 = 1 << 62;
+    // roots[k] = 2^(-2^-(k+1)) in Q.62: sqrt(1/2), then the square root of each.
+    let mut roots = [0u128; 6];
+    roots[0] = (ONE * ONE / 2).isqrt();
+    let mut k = 1;
+    while k < 6 {
+        roots[k] = (roots[k - 1] * ONE).isqrt();
+        k += 1;
+    }
+    let mut table = [0u32; 65];
+    let mut j = 0;
+    while j < 65 {
+        let mut p = ONE;
+        if j == 64 {
+            p = ONE / 2;
+        } else {
+            let mut k = 0;
+            while k < 6 {
+                // Bit 5 - k of j is the weight 2^-(k+1).
+                if (j >> (5 - k)) & 1 == 1 {
+                    p = (p * roots[k]) >> 62; // both at most 2^62: below 2^124
+                }
+                k += 1;
+            }
+        }
+        // Q.62 to Q.31, rounded.
+        table[j] = ((p + (1 << 30)) >> 31) as u32;
+        j += 1;
+    }
+    table
+};
+
+/// `x^f` for `x` in Q1.30 with `0 <= x <= 2^30` (that is, [0, 1]) and a fractional exponent
+/// `f / 2^16`, `f` in 1..2^16: the fractional part of a Phong exponent, whose whole part
+/// [`powi_q30`] takes. The result is in Q1.30 in [0, 2^30]; `0^f = 0`, `1^f = 1`.
+///
+/// `x^f = 2^(-f L)` with `L = -log2 x` in [0, 30]: `x = 2^(b-1) (1 + t)` (b its bit length),
+/// so `L = 31 - b - log2(1 + t)`, from the chord between two of the 65 knots of
+/// `LOG2_KNOTS`; then `y = f L` (Q.30, below 30 2^30) splits into a whole `q` and a fraction
+/// `r`, and the result is `2^-r` (from `EXP2_KNOTS`) shifted down by `q`. The chords' errors
+/// (4.4e-5 in `L`, 1.5e-5 relative in `2^-r`) bound the relative error below 5e-5 (the tests'
+/// sweep: measured 2.9e-5 relative, beyond 2^-30 absolute for the last bit).
+///
+/// Out of line and cold: only a scene with a fractional exponent calls it, once a lit specular
+/// term.
+#[cold]
+#[inline(never)]
+pub fn pow_frac_q30(x: u32, f: u32) -> u32 {
+    const ONE: u32 = 1 << 30;
+    if x == 0 {
+        return 0;
+    }
+    if x >= ONE {
+        return ONE;
+    }
+    // x in [1, 2^30): b in 1..=30, u = x 2^(32 - b) in [2^31, 2^32), the mantissa 1 + t with
+    // t = (u - 2^31) / 2^31; its top 6 bits past the leading one pick the knot, the next 16
+    // the position past it.
+    let b = bit_length(x as u64);
+    let u = x << (32 - b);
+    let i = ((u >> 25) & 63) as usize;
+    let frac = (u >> 9) & 0xffff;
+    let (lo, hi) = (LOG2_KNOTS[i] as u64, LOG2_KNOTS[i + 1] as u64);
+    // log2(1 + t) in Q.30, in [0, 2^30): the knots rise by under 2^25, so the product is below
+    // 2^41.
+    let log_mantissa = lo + (((hi - lo) * frac as u64 + (1 << 15)) >> 16);
+    // L = (31 - b) - log2(1 + t), Q.30, in [0, 30 2^30]: non-negative, as x < 1.
+    let l = (((31 - b) as u64) << 30).saturating_sub(log_mantissa);
+    // y = f L / 2^16 in Q.30: f < 2^16 and L < 2^35, the product below 2^51.
+    let y = (l * f as u64 + (1 << 15)) >> 16;
+    let q = (y >> 30) as u32;
+    if q >= 31 {
+        return 0; // below 2^-31: rounds to 0 in Q1.30
+    }
+    // 2^-r for r = y mod 2^30, between knots j and j + 1 (of 64 pieces); Q1.31, in
+    // (2^30, 2^31]; the knots fall by under 2^25 a piece.
+    let r = (y & ((1 << 30) - 1)) as u32;
+    let j = (r >> 24) as usize;
+    let frac = ((r >> 8) & 0xffff) as u64;
+    let (lo, hi) = (EXP2_KNOTS[j] as u64, EXP2_KNOTS[j + 1] as u64);
+    let e = lo - (((lo - hi) * frac + (1 << 15)) >> 16);
+    // Q1.31 to Q1.30 and down by q, rounded: at most 2^30.
+    ((e + (1 << q)) >> (q + 1)) as u32
+}
+
 /// `floor(a b / 2^s)` for `s` in 31..=63 and `|a| < 2^30` (any `b`), from the 32 x 32-bit
 /// product's high word with no 64-bit shift: for `s = 31`, `a` is doubled first (`2 a` fits
 /// `i32`, and the product stays exact), so the high word of `(2 a) b` is `floor(a b / 2^31)`;
@@ -1405,6 +1527,56 @@ mod tests {
         assert!(u.iter().all(|c| c.abs() <= 1 << 30));
         std::println!("normalize_q30_i64 worst error {worst} units of 2^-30");
         assert!(worst <= 3.0, "worst {worst}");
+    }
+
+    #[test]
+    fn log_and_exp_knots_are_exact() {
+        for (i, &k) in LOG2_KNOTS.iter().enumerate() {
+            let want = (1.0 + i as f64 / 64.0).log2() * 2f64.powi(30);
+            assert!((k as f64 - want).abs() <= 0.5 + 1e-6, "log {i}: {k} {want}");
+        }
+        for (j, &k) in EXP2_KNOTS.iter().enumerate() {
+            let want = 2f64.powf(-(j as f64) / 64.0) * 2f64.powi(31);
+            assert!((k as f64 - want).abs() <= 0.5 + 1e-6, "exp {j}: {k} {want}");
+        }
+        assert_eq!((LOG2_KNOTS[0], LOG2_KNOTS[64]), (0, 1 << 30));
+        assert_eq!((EXP2_KNOTS[0], EXP2_KNOTS[64]), (1 << 31, 1 << 30));
+    }
+
+    /// `pow_frac_q30` against f64 over its whole input range: every bit length of `x`, dense
+    /// near 0 and 1, and fractions from 2^-16 to 1 - 2^-16.
+    #[test]
+    fn pow_frac_sweep() {
+        let mut next = xorshift(0x6a09_e667_f3bc_c909u64);
+        let mut worst_rel = 0.0f64;
+        let mut worst_abs = 0.0f64;
+        let fracs = [1u32, 2, 655, 6554, 16384, 32768, 49152, 58982, 65534, 65535];
+        for case in 0..400_000u32 {
+            let x = match case % 4 {
+                0 => (next() % (1 << 30)) as u32,
+                1 => (1 << 30) - (next() % 4096) as u32,
+                2 => (next() % 4096) as u32,
+                _ => ((next() % (1 << 30)) >> (next() % 30)) as u32,
+            };
+            let f = if case % 3 == 0 {
+                fracs[(case as usize / 3) % fracs.len()]
+            } else {
+                (next() % 65535) as u32 + 1
+            };
+            let got = pow_frac_q30(x, f) as f64 / 2f64.powi(30);
+            let want = (x as f64 / 2f64.powi(30)).powf(f as f64 / 65536.0);
+            let err = (got - want).abs();
+            worst_abs = worst_abs.max(err);
+            worst_rel = worst_rel.max((err - 2f64.powi(-30)).max(0.0) / want.max(1e-300));
+            assert!(got <= 1.0);
+        }
+        std::println!("pow_frac_q30 worst relative error {worst_rel:e} (absolute {worst_abs:e})");
+        assert!(worst_rel < 5e-5, "relative {worst_rel:e}");
+        assert_eq!(pow_frac_q30(0, 32768), 0);
+        assert_eq!(pow_frac_q30(1 << 30, 32768), 1 << 30);
+        // sqrt(1/4) = 1/2 and (1/2)^(1/2) = 1/sqrt 2, to the last bit or so.
+        assert!(pow_frac_q30(1 << 28, 32768).abs_diff(1 << 29) <= 1);
+        assert!(pow_frac_q30(1 << 29, 32768).abs_diff(759_250_125) <= 8);
     }
 
     #[test]

@@ -40,7 +40,7 @@
 //!         ka: U16F16::from_num(0.1),
 //!         kd: U16F16::from_num(0.8),
 //!         ks: U16F16::ZERO,
-//!         n: 1,
+//!         n: U16F16::from_num(1),
 //!         ambient: [U16F16::ONE; 3],
 //!     },
 //!     background: Rgb888::BLUE,

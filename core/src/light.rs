@@ -7,7 +7,7 @@
 //! the final clamp to 1 makes the saturated result exact.
 
 use crate::camera::Camera;
-use crate::fixmath::{mul_u32_wide, mul_wide, powi_q30};
+use crate::fixmath::{mul_u32_wide, mul_wide, pow_frac_q30, powi_q30};
 use crate::scene::{Components, Light, Material, MAX_LIGHTS};
 use heapless::Vec;
 
@@ -35,7 +35,9 @@ pub(crate) struct LightModel {
     ambient: [u64; 3],
     kd: u64,
     ks: u64,
+    /// The exponent's whole part and its fraction (units of 2^-16).
     n: u32,
+    n_frac: u32,
     pub lights: Vec<FrameLight, MAX_LIGHTS>,
 }
 
@@ -80,8 +82,23 @@ impl LightModel {
             ambient,
             kd,
             ks,
-            n: material.n as u32,
+            n: material.n.to_bits() >> 16,
+            n_frac: material.n.to_bits() & 0xffff,
             lights: v,
+        }
+    }
+
+    /// `x^n` for `x` in Q1.30 (in [0, 2^30]): the whole part by [`powi_q30`], times the
+    /// fraction's power ([`pow_frac_q30`], out of line and cold) where there is one. Q1.30, at
+    /// most 2^30.
+    #[inline]
+    fn power(&self, x: u32) -> u32 {
+        let whole = powi_q30(x, self.n);
+        if self.n_frac == 0 {
+            whole
+        } else {
+            // Both at most 2^30: the product below 2^61, the result at most 2^30.
+            (mul_u32_wide(whole, pow_frac_q30(x, self.n_frac)) >> 30) as u32
         }
     }
 
@@ -164,7 +181,7 @@ impl LightModel {
                 // R.V = 2 (N.L)(N.V) - L.V, Q2.30: the product is at most 2^61.
                 let rv = (mul_wide(nl as i32, nv as i32) >> 29) - cos(l, v, true);
                 let rv = rv.clamp(0, 1 << 30) as u32;
-                let spec = powi_q30(rv, self.n);
+                let spec = self.power(rv);
                 t += mul_u32_wide(self.ks as u32, spec); // two terms below 2^62
             }
             let t = t >> 30; // Q16, below 2^33: t_hi 2^32 + t_lo
@@ -267,12 +284,12 @@ mod tests {
     use super::*;
     use fixed::types::U16F16;
 
-    fn material(ka: f32, kd: f32, ks: f32, n: u16, ia: f32) -> Material {
+    fn material(ka: f32, kd: f32, ks: f32, n: f32, ia: f32) -> Material {
         Material {
             ka: U16F16::from_num(ka),
             kd: U16F16::from_num(kd),
             ks: U16F16::from_num(ks),
-            n,
+            n: U16F16::from_num(n),
             ambient: [U16F16::from_num(ia); 3],
         }
     }
@@ -294,7 +311,7 @@ mod tests {
     #[test]
     fn hand_computed_pixel() {
         // N = z, L at 60 degrees from N in the x-z plane, V = N: N.L = 0.5, R.V = 0.5.
-        let m = material(0.1, 0.8, 1.0, 1, 0.2);
+        let m = material(0.1, 0.8, 1.0, 1.0, 0.2);
         let model = LightModel::new(&m, &[light(1.0)], Components::ALL, &cam());
         let n = [0, 0, S];
         let l = [(S as f64 * 0.75f64.sqrt()).round() as i32, 0, S / 2];
@@ -331,7 +348,7 @@ mod tests {
 
     #[test]
     fn back_lit_and_zero_vectors_get_ambient_only() {
-        let m = material(0.5, 1.0, 1.0, 1, 1.0);
+        let m = material(0.5, 1.0, 1.0, 1.0, 1.0);
         let model = LightModel::new(&m, &[light(1.0)], Components::ALL, &cam());
         let amb = 1 << 15;
         assert_eq!(
@@ -350,13 +367,13 @@ mod tests {
 
     #[test]
     fn large_values_saturate_never_wrap() {
-        let m = material(60000.0, 60000.0, 60000.0, 0, 60000.0);
+        let m = material(60000.0, 60000.0, 60000.0, 0.0, 60000.0);
         let model = LightModel::new(&m, &[light(65535.0); 4], Components::ALL, &cam());
         let n = [0, 0, S];
         let i = model.intensity(n, n, &[n; 4], [u16::MAX as u32; 3]);
         assert_eq!(i, [1 << 16; 3]);
         // Colour above 1 with weak light: 4.0 * 0.8 * 0.1 = 0.32, no clamp.
-        let m = material(0.0, 0.8, 0.0, 1, 0.0);
+        let m = material(0.0, 0.8, 0.0, 1.0, 0.0);
         let model = LightModel::new(&m, &[light(0.1)], Components::ALL, &cam());
         let i = model.intensity(n, n, &[n], [4 << 12; 3]);
         assert!((i[0] as f64 / 65536.0 - 0.32).abs() < 1e-3, "{i:?}");
@@ -364,13 +381,44 @@ mod tests {
 
     #[test]
     fn exponent_zero_gives_full_specular_where_lit() {
-        let m = material(0.0, 0.0, 1.0, 0, 0.0);
+        let m = material(0.0, 0.0, 1.0, 0.0, 0.0);
         let model = LightModel::new(&m, &[light(1.0)], Components::ALL, &cam());
         // R.V < 0 here (V opposite to R), yet x^0 = 1.
         let n = [0, 0, S];
         let l = [S, 0, 1];
         let i = model.intensity(n, [S, 0, 0], &[l], [4096; 3]);
         assert_eq!(i, [1 << 16; 3]);
+    }
+
+    #[test]
+    fn fractional_exponent() {
+        // N = z, L at 60 degrees from N, V = N: R.V = 0.5, so 0.5^2.5 = 0.1768 of the light.
+        let n = [0, 0, S];
+        let l = [(S as f64 * 0.75f64.sqrt()).round() as i32, 0, S / 2];
+        for (exp, want) in [
+            (2.5, 0.5f64.powf(2.5)),
+            (0.5, 0.5f64.sqrt()),
+            (24.75, 0.5f64.powf(24.75)),
+        ] {
+            let m = material(0.0, 0.0, 1.0, exp, 0.0);
+            let model = LightModel::new(&m, &[light(1.0)], Components::ALL, &cam());
+            let i = model.intensity(n, n, &[l], [4096; 3]);
+            assert!(
+                (i[0] as f64 / 65536.0 - want).abs() < 1e-4,
+                "n {exp}: {i:?} against {want}"
+            );
+        }
+        // Between the whole exponents on either side.
+        let at = |exp: f32| {
+            let m = material(0.0, 0.0, 1.0, exp, 0.0);
+            LightModel::new(&m, &[light(1.0)], Components::ALL, &cam()).intensity(
+                n,
+                n,
+                &[l],
+                [4096; 3],
+            )[0]
+        };
+        assert!(at(3.0) < at(2.5) && at(2.5) < at(2.0));
     }
 
     /// The 32-bit light sum (clamped at 2^28) against the plain 64-bit saturating one it
@@ -391,7 +439,15 @@ mod tests {
                 ka: q(),
                 kd: q(),
                 ks: q(),
-                n: (case % 40) as u16,
+                // Whole exponents, and in a third of the cases a fraction as well.
+                n: U16F16::from_bits(
+                    ((case % 40) << 16) as u32
+                        | if case % 3 == 0 {
+                            case * 40_503 % 65_536
+                        } else {
+                            0
+                        } as u32,
+                ),
                 ambient: [q(), q(), q()],
             };
             let lights: std::vec::Vec<Light> = (0..1 + case % MAX_LIGHTS)
@@ -432,7 +488,7 @@ mod tests {
             let mut t = model.kd * nl as u64;
             if model.ks > 0 {
                 let rv = ((nl * nv) >> 29) - cos(*l, v);
-                t += model.ks * powi_q30(rv.clamp(0, 1 << 30) as u32, model.n) as u64;
+                t += model.ks * model.power(rv.clamp(0, 1 << 30) as u32) as u64;
             }
             for (s, il) in sum.iter_mut().zip(light.intensity) {
                 *s = s.saturating_add(il.saturating_mul(t >> 30) >> 16);

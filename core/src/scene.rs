@@ -174,8 +174,8 @@ pub struct Material {
     pub kd: U16F16,
     /// Specular coefficient `ks`.
     pub ks: U16F16,
-    /// Phong exponent `n` (a whole number).
-    pub n: u16,
+    /// Phong exponent `n`, whole or not (in steps of 2^-16).
+    pub n: U16F16,
     /// Ambient intensity `Ia` per colour channel.
     pub ambient: [U16F16; 3],
 }

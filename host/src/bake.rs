@@ -139,11 +139,11 @@ pub fn bake(
     let a = m.ambient.map(|c| c.to_bits());
     let _ = writeln!(
         o,
-        "pub const MATERIAL: Material = Material {{ ka: U16F16::from_bits({}), kd: U16F16::from_bits({}), ks: U16F16::from_bits({}), n: {}, ambient: [U16F16::from_bits({}), U16F16::from_bits({}), U16F16::from_bits({})] }};",
+        "pub const MATERIAL: Material = Material {{ ka: U16F16::from_bits({}), kd: U16F16::from_bits({}), ks: U16F16::from_bits({}), n: U16F16::from_bits({}), ambient: [U16F16::from_bits({}), U16F16::from_bits({}), U16F16::from_bits({})] }};",
         m.ka.to_bits(),
         m.kd.to_bits(),
         m.ks.to_bits(),
-        m.n,
+        m.n.to_bits(),
         a[0],
         a[1],
         a[2]

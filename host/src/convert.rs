@@ -85,7 +85,8 @@ impl CoreScene {
             ka: U16F16::saturating_from_num(d.ka),
             kd: U16F16::saturating_from_num(d.kd),
             ks: U16F16::saturating_from_num(d.ks),
-            n: d.n as u16,
+            // In [0, 65535] (validated): in steps of 2^-16, below 2^32.
+            n: U16F16::from_bits((d.n * 65536.0).round() as u32),
             ambient: d.ambient.map(U16F16::saturating_from_num),
         };
         let colors: Vec<Color> = d

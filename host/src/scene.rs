@@ -30,7 +30,7 @@ pub struct SceneDesc {
     pub kd: f64,
     /// Specular coefficient.
     pub ks: f64,
-    /// Phong exponent (a whole number).
+    /// Phong exponent, in [0, 65535] (the core keeps it to 2^-16).
     pub n: f64,
     /// Ambient intensity per channel.
     pub ambient: [f64; 3],
@@ -140,9 +140,9 @@ impl SceneDesc {
         for (name, v) in [("ka", self.ka), ("kd", self.kd), ("ks", self.ks)] {
             coefficient(v, name)?;
         }
-        if !self.n.is_finite() || self.n < 0.0 || self.n > 65535.0 || self.n.fract() != 0.0 {
+        if !(0.0..=65535.0).contains(&self.n) {
             return err(format!(
-                "Phong exponent n must be a whole number in 0..=65535 (got {})",
+                "Phong exponent n must lie in [0, 65535] (got {})",
                 self.n
             ));
         }

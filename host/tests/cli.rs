@@ -210,6 +210,22 @@ fn the_valid_npz_renders() {
 }
 
 #[test]
+fn a_fractional_exponent_renders_within_tolerance() {
+    let d = dir("npz-frac");
+    let whole = renders(&d, "whole", &with("n", npy("<f8", "()", &f8(&[2.0]))));
+    let frac = with("n", npy("<f8", "()", &f8(&[2.5])));
+    assert_ne!(renders(&d, "frac", &frac), whole, "n = 2.5 draws as n = 2");
+    let npz = d.join("frac.npz");
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args(["compare".as_ref(), npz.as_os_str()])
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(out.matches("within tolerance").count(), 8, "{out}");
+}
+
+#[test]
 fn malformed_npz_files() {
     let d = dir("npz");
     std::fs::write(d.join("text.npz"), "this is not a zip").unwrap();
@@ -328,9 +344,9 @@ fn malformed_npz_files() {
             vec!["parallel"],
         ),
         (
-            "nfrac.npz",
-            with("n", npy("<f8", "()", &f8(&[2.5]))),
-            vec!["whole number"],
+            "nneg.npz",
+            with("n", npy("<f8", "()", &f8(&[-0.5]))),
+            vec!["Phong exponent", "-0.5"],
         ),
         (
             "lights.npz",

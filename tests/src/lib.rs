@@ -283,7 +283,7 @@ pub mod fuzzing {
             ka: U16F16::from_bits(b.u32()),
             kd: U16F16::from_bits(b.u32()),
             ks: U16F16::from_bits(b.u32()),
-            n: b.u32() as u16 % 300,
+            n: U16F16::from_bits(b.u32() % (300 << 16)),
             ambient: [0; 3].map(|_| U16F16::from_bits(b.u32())),
         };
         let flags = b.u8();

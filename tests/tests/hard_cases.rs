@@ -346,13 +346,15 @@ fn normals_that_cancel_to_zero_get_ambient_only() {
     }
 }
 
+/// Whole exponents 0, 1 and 200, and fractional ones from 0.1 to 200.5 (the whole part by
+/// repeated squaring, the fraction from a logarithm and a power of two).
 #[test]
-fn phong_exponents_0_1_and_200() {
+fn phong_exponents_whole_and_fractional() {
     let mut s = empty_scene([96, 96]);
     // (Colours chosen so that no flat 255 C lands on a half level: 0.7 * 255 = 178.5 would.)
     add_sphere(&mut s, [0.0, 0.0, 0.0], 2.5, [0.71, 0.69, 0.9]);
     s.lights[0].position = [2.0, 3.0, 8.0];
-    for n in [0.0, 1.0, 200.0] {
+    for n in [0.0, 0.1, 0.5, 1.0, 2.5, 24.75, 200.0, 200.5] {
         s.n = n;
         for shading in SHADERS {
             assert_within_tolerance(&format!("n = {n}"), &s, opts(shading, Components::SPECULAR));

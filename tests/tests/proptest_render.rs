@@ -24,6 +24,12 @@
 //! (Q1.14), so which side of the step such a vertex takes is rounding, and in Gouraud shading
 //! it colours its whole fan (a seen case: a lone triangle at `N.L = 4e-6` under a far light).
 //!
+//! Exponents are whole in 0..64, or (in about a third of the scenes) a whole part of at least
+//! 1 with a fraction: below 1, `x^n` is steep at `R.V = 0` (the specular term rises from 0 to
+//! 0.38 of its full value by `R.V = 2^-14` at n = 0.1), so which value a pixel there takes is
+//! the last bit of its unit vectors; `tests/tests/hard_cases.rs` checks such exponents on a
+//! sphere.
+//!
 //! The core snaps screen corners to 1/4096 pixel, which moves the interpolation weights of a
 //! triangle `h` pixels thin by up to 2^-12 / h: the mean may exceed 1 level by 255 2^-12 / h for
 //! the thinnest triangle that draws (1/16 of a level at a whole pixel). A seen case: a triangle
@@ -61,6 +67,7 @@ prop_compose! {
         focal in 0.2f64..3.0, sensor in (0.2f64..2.0, 0.2f64..2.0),
         lights in proptest::collection::vec((point(1.0), 0.5f64..1e6, [0.0f64..3.0, 0.0f64..3.0, 0.0f64..3.0]), 1..5),
         ka in 0.0f64..1.0, kd in 0.0f64..1.5, ks in 0.0f64..1.5, n in 0u32..64, ia in 0.0f64..1.0,
+        n_frac in proptest::option::weighted(0.3, 0.0f64..1.0),
     ) -> SceneDesc {
         let s = 10f64.powi(exp);
         // Every point moved by up to 10^6 times the scene's size (the same image).
@@ -81,7 +88,7 @@ prop_compose! {
             positions, colors, triangles,
             eye, lookat, up,
             focal, sensor: [sensor.0, sensor.1], image: [w, h],
-            ka, kd, ks, n: n as f64, ambient: [ia; 3],
+            ka, kd, ks, n: n as f64 + if n >= 1 { n_frac.unwrap_or(0.0) } else { 0.0 }, ambient: [ia; 3],
             lights: lights.iter().map(|(p, d, i)| LightDesc { position: m(*p, *d), intensity: *i }).collect(),
             background: [0.3, 0.6, 0.9],
         }
