@@ -24,11 +24,9 @@
 //! (Q1.14), so which side of the step such a vertex takes is rounding, and in Gouraud shading
 //! it colours its whole fan (a seen case: a lone triangle at `N.L = 4e-6` under a far light).
 //!
-//! Exponents are whole in 0..64, or (in about a third of the scenes) a whole part of at least
-//! 1 with a fraction: below 1, `x^n` is steep at `R.V = 0` (the specular term rises from 0 to
-//! 0.38 of its full value by `R.V = 2^-14` at n = 0.1), so which value a pixel there takes is
-//! the last bit of its unit vectors; `tests/tests/hard_cases.rs` checks such exponents on a
-//! sphere.
+//! Exponents are whole in 0..64, or (in about a third of the scenes) carry a fraction. Below 1,
+//! `x^n` is steep at `R.V = 0` (at n = 0.1 the specular term is 0.38 of its full value by
+//! `R.V = 2^-14`), so a pixel there is an outlier of the kind above.
 //!
 //! The core snaps screen corners to 1/4096 pixel, which moves the interpolation weights of a
 //! triangle `h` pixels thin by up to 2^-12 / h: the mean may exceed 1 level by 255 2^-12 / h for
@@ -88,7 +86,7 @@ prop_compose! {
             positions, colors, triangles,
             eye, lookat, up,
             focal, sensor: [sensor.0, sensor.1], image: [w, h],
-            ka, kd, ks, n: n as f64 + if n >= 1 { n_frac.unwrap_or(0.0) } else { 0.0 }, ambient: [ia; 3],
+            ka, kd, ks, n: n as f64 + n_frac.unwrap_or(0.0), ambient: [ia; 3],
             lights: lights.iter().map(|(p, d, i)| LightDesc { position: m(*p, *d), intensity: *i }).collect(),
             background: [0.3, 0.6, 0.9],
         }
