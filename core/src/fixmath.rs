@@ -330,9 +330,10 @@ const LOG2_KNOTS: [u32; 65] = {
     while i < 65 {
         // z = 1 + i/64 in [1, 2], Q.62; 32 bits of log2 z past 2^30, then rounded.
         let mut z = ONE + ((i as u128) << 56);
-        let mut bits: u64 = if z >= 2 * ONE { 1 } else { 0 };
-        if bits == 1 {
-            z >>= 1;
+        // log2 2 = 1: the whole bit, with z halved back to 1.
+        let mut bits: u64 = (i == 64) as u64;
+        if i == 64 {
+            z = ONE;
         }
         let mut k = 0;
         while k < 32 {
@@ -424,12 +425,10 @@ pub fn pow_frac_q30(x: u32, f: u32) -> u32 {
     let log_mantissa = lo + (((hi - lo) * frac as u64 + (1 << 15)) >> 16);
     // L = (31 - b) - log2(1 + t), Q.30, in [0, 30 2^30]: non-negative, as x < 1.
     let l = (((31 - b) as u64) << 30).saturating_sub(log_mantissa);
-    // y = f L / 2^16 in Q.30: f < 2^16 and L < 2^35, the product below 2^51.
+    // y = f L / 2^16 in Q.30: f < 2^16 and L < 2^35, the product below 2^51; f / 2^16 < 1 and
+    // L <= 30 2^30 keep y below 30 2^30, so its whole part q is at most 29.
     let y = (l * f as u64 + (1 << 15)) >> 16;
     let q = (y >> 30) as u32;
-    if q >= 31 {
-        return 0; // below 2^-31: rounds to 0 in Q1.30
-    }
     // 2^-r for r = y mod 2^30, between knots j and j + 1 (of 64 pieces); Q1.31, in
     // (2^30, 2^31]; the knots fall by under 2^25 a piece.
     let r = (y & ((1 << 30) - 1)) as u32;
@@ -437,7 +436,7 @@ pub fn pow_frac_q30(x: u32, f: u32) -> u32 {
     let frac = ((r >> 8) & 0xffff) as u64;
     let (lo, hi) = (EXP2_KNOTS[j] as u64, EXP2_KNOTS[j + 1] as u64);
     let e = lo - (((lo - hi) * frac + (1 << 15)) >> 16);
-    // Q1.31 to Q1.30 and down by q, rounded: at most 2^30.
+    // Q1.31 to Q1.30 and down by q (a shift of at most 30), rounded: at most 2^30.
     ((e + (1 << q)) >> (q + 1)) as u32
 }
 
