@@ -35,8 +35,9 @@ pub(crate) struct LightModel {
     ambient: [u64; 3],
     kd: u64,
     ks: u64,
-    /// The exponent's whole part and its fraction (units of 2^-16).
+    /// The exponent's whole part (at most 65535).
     n: u32,
+    /// The exponent's fraction, in units of 2^-16 (below 2^16; 0 for a whole exponent).
     n_frac: u32,
     pub lights: Vec<FrameLight, MAX_LIGHTS>,
 }

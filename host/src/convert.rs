@@ -7,7 +7,7 @@
 //! precision. The image depends on neither (only differences reach the camera, and only ratios
 //! the projection), which is what makes the scale window work.
 
-use crate::scene::{light_offset, SceneDesc, SceneError};
+use crate::scene::{dot, light_offset, SceneDesc, SceneError};
 use fixshade_core::fixed::types::{I2F14, U16F16, U4F12};
 use fixshade_core::{
     vertex_normals, Camera, Color, Frame, Lens, Light, Material, Mesh, Normal, Options, Position,
@@ -326,7 +326,6 @@ pub fn grid_error(d: &SceneDesc) -> Option<GridError> {
             *v = true;
         }
     }
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let mut out = GridError {
         step,
         in_view: 0,
@@ -335,7 +334,8 @@ pub fn grid_error(d: &SceneDesc) -> Option<GridError> {
     };
     for (p, _) in d.positions.iter().zip(&drawn).filter(|(_, &used)| used) {
         let q = [0, 1, 2].map(|k| p[k] - d.eye[k]);
-        let (x, y, z) = (dot(r, q) / dot(f, q), dot(u, q) / dot(f, q), dot(f, q));
+        let z = dot(f, q);
+        let (x, y) = (dot(r, q) / z, dot(u, q) / z);
         let (col, row) = (x * kx + w / 2.0, h / 2.0 - y * ky);
         if z <= near || !(0.0..=w).contains(&col) || !(0.0..=h).contains(&row) {
             continue;

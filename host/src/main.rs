@@ -586,7 +586,6 @@ fn check_band(band: usize) -> Result<(), SceneError> {
     Ok(())
 }
 
-/// Overrides the image size, checked like a scene's own.
 /// Warns on stderr where the core's grid may visibly move the vertices in view (see
 /// `convert::grid_error`): the image is still drawn, and `compare` measures how far off.
 fn warn_if_grid_coarse(desc: &SceneDesc, scene: Option<&PathBuf>) {
@@ -604,6 +603,7 @@ fn warn_if_grid_coarse(desc: &SceneDesc, scene: Option<&PathBuf>) {
     }
 }
 
+/// Overrides the image size, checked like a scene's own.
 fn resize(desc: &mut SceneDesc, size: &ImageSize) -> Result<(), SceneError> {
     if let Some(w) = size.width {
         desc.image[0] = w;
