@@ -91,6 +91,16 @@ impl<const N: usize> Acc<N> {
             self.values[k] = self.values[k].wrapping_add(p.step_x[k]);
         }
     }
+
+    /// The values `n` pixels along x from `values` (`n` steps of [`Acc::step_x`] from them, in
+    /// one product each): planes `1..N` plus `n` steps, modulo 2^32 as the steps wrap.
+    #[inline]
+    pub fn values_along(values: &[i32; N], p: &Planes<N>, n: i32) -> [i32; N] {
+        core::array::from_fn(|k| match k {
+            0 => values[0],
+            _ => values[k].wrapping_add(p.step_x[k].wrapping_mul(n)),
+        })
+    }
 }
 
 impl<const N: usize> Planes<N> {
@@ -867,6 +877,29 @@ mod tests {
         // (its tip lies below the image: rows are clipped).
         let buf = hits(4, 4, &[[vert(1.45, 0.0), vert(1.55, 0.0), vert(1.5, 8.0)]]);
         assert_eq!(art(4, &buf), [".1..", ".1..", ".1..", ".1.."]);
+    }
+
+    /// A pixel's values found from its span's first pixel (`Acc::values_along`, as the Phong
+    /// span loop does) are those that stepping reaches, with steps of every size, wrapping ones
+    /// included, over spans up to the widest image.
+    #[test]
+    fn values_along_a_span_are_the_stepped_values() {
+        let mut next = crate::fixmath::xorshift(0x2545_f491_4f6c_dd1d);
+        for _ in 0..2_000 {
+            let mut p = Planes::<7>::ZERO;
+            for k in 0..7 {
+                let bits = next() % 33;
+                p.step_x[k] = ((next() as i64) >> (64 - bits.max(1))) as i32;
+                p.base[k] = next() as i32;
+            }
+            let first = p.at(0, 0);
+            let mut acc = first;
+            let len = (next() % u64::from(crate::MAX_IMAGE_DIM)) as i32 + 1;
+            for n in 0..len {
+                assert_eq!(Acc::values_along(&first.values, &p, n), acc.values, "n {n}");
+                acc.step_x(&p);
+            }
+        }
     }
 
     /// Every drawn pixel's plane values against the exact rational ones, over random triangles

@@ -902,6 +902,7 @@ impl<C: PixelColor + From<Rgb888>, D: Depth> Target<'_, C, D> {
         fragment: &F,
     ) {
         let mut acc = planes.at(i0, j);
+        let first = acc.values;
         let mut ray = fragment.start(i0, j);
         // Rows and columns were clipped to the band: the span is in bounds. Its pixels are
         // taken as two slices, checked once a span rather than at each pixel.
@@ -909,14 +910,28 @@ impl<C: PixelColor + From<Rgb888>, D: Depth> Target<'_, C, D> {
         let pixels = row + i0 as usize..row + i1 as usize;
         let depth = &mut self.depth[pixels.clone()];
         let colors = &mut self.colors[pixels];
+        let mut n = 0; // the pixel's offset from i0, below 2^13
         for (stored, color) in depth.iter_mut().zip(colors) {
             let d = D::key(acc.depth, scale.depth_exp, &self.range);
             if d > *stored {
                 *stored = d;
-                let [r, g, b] = fragment.shade(&acc, &ray, scale);
+                let pixel = if F::REBUILT {
+                    Acc {
+                        depth: acc.depth,
+                        values: Acc::values_along(&first, planes, n),
+                    }
+                } else {
+                    acc
+                };
+                let [r, g, b] = fragment.shade(&pixel, &ray, scale);
                 *color = C::from(Rgb888::new(r, g, b));
             }
-            acc.step_x(planes);
+            if F::REBUILT {
+                acc.depth = acc.depth.wrapping_add(planes.depth[1]);
+                n += 1;
+            } else {
+                acc.step_x(planes);
+            }
             fragment.step(&mut ray);
         }
     }
@@ -927,6 +942,13 @@ impl<C: PixelColor + From<Rgb888>, D: Depth> Target<'_, C, D> {
 trait Fragment<const N: usize> {
     /// State stepped along a span (the view ray for Phong).
     type Ray;
+    /// Whether a pixel's attribute values are found from the span's first pixel's when it
+    /// passes the depth test ([`Acc::values_along`]) instead of stepped at every pixel: the same
+    /// values, and the span loop then carries only the depth (and the ray) from pixel to pixel.
+    /// That frees registers for the Phong light formula (measured: Cortex-M3 Phong 1.3 % fewer
+    /// instructions at 240 x 240 and 2.2 % at 512 x 512, Cortex-M0 0.4 %, host 0.2 %), and
+    /// costs Gouraud, whose shading needs few (M3 0.5 % more).
+    const REBUILT: bool;
     fn start(&self, i: Pixel, j: Pixel) -> Self::Ray;
     fn step(&self, ray: &mut Self::Ray);
     fn shade(&self, acc: &Acc<N>, ray: &Self::Ray, scale: Scale) -> [u8; 3];
@@ -990,6 +1012,7 @@ fn nearly_flat<const K: usize>(
 struct Gouraud;
 impl Fragment<4> for Gouraud {
     type Ray = ();
+    const REBUILT: bool = false;
     #[inline]
     fn start(&self, _: Pixel, _: Pixel) {}
     #[inline]
@@ -1011,6 +1034,7 @@ struct Phong<'m> {
 impl Fragment<7> for Phong<'_> {
     /// The view ray `(x/z, y/z)` in Q.28.
     type Ray = [i64; 2];
+    const REBUILT: bool = true;
     #[inline]
     fn start(&self, i: Pixel, j: Pixel) -> [i64; 2] {
         let ray = self.rays.at(i, j);
