@@ -8,7 +8,8 @@
 //! ## Pipeline (one module per stage)
 //! 1. [`normals`]: vertex normals from face normals ([`vertex_normals`]);
 //! 2. [`camera`]: the look-at camera ([`Camera::look_at`]) and the pinhole projection;
-//! 3. [`vertex`]: each vertex transformed once per frame (and lit, for Gouraud);
+//! 3. [`vertex`]: each vertex transformed once per frame (and, for Gouraud, lit once a filled
+//!    triangle uses it);
 //! 4. `clip`: near-plane and guard-band clipping (in camera space, 16 fraction bits);
 //! 5. [`raster`]: scanline filling with exact edges and interpolation planes;
 //! 6. `fragment`: depth test, then the light formula or the interpolated colour.
@@ -46,7 +47,7 @@
 //!     background: Rgb888::BLUE,
 //! };
 //! // The vertex stage's scratch: one entry per vertex; then the colour and depth buffers.
-//! let mut scratch = [ProjectedVertex::default(); 3];
+//! let mut scratch = [ProjectedVertex::ZERO; 3];
 //! let frame = Frame::new(&scene, Options::default(), 16, 16, &mut scratch)?;
 //! let (mut pixels, mut depth) = ([Rgb888::BLACK; 16 * 16], [0u32; 16 * 16]);
 //! frame.render(&mut pixels, &mut depth)?;

@@ -15,7 +15,9 @@ use crate::scene::{
     Culling, Lens, Light, Material, Mesh, Options, Precision, Shading, VertexIndex, MAX_LIGHTS,
     MAX_LIGHT_COORD,
 };
-use crate::vertex::{light_vertex, project_vertex, ProjectedVertex, VertexSlot};
+use crate::vertex::{
+    light_vertex, project_vertex, Corner, ProjectedVertex, VertexShade, VertexSlot, NO_SHADE,
+};
 use crate::{BufferKind, Error};
 use core::cell::Cell;
 use core::ops::Range;
@@ -115,7 +117,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             // Nearest corner's camera depth, offset to unsigned (|z| < 2^30), above the index.
             let z = t
                 .iter()
-                .map(|i| frame.vertex(i.index()).cam[2])
+                .map(|i| frame.camera_depth(i.index()))
                 .min()
                 .unwrap_or(0);
             *slot = ((z as i64 + (1 << 31)) as u64) << 32 | k as u64;
@@ -136,8 +138,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     ) -> Result<Self, Error> {
         let mut frame = Frame::check(scene, options, width, height, scratch.len())?;
         for (k, out) in scratch.iter_mut().enumerate() {
-            *out = frame.vertex_geometry(k);
-            out.shade = frame.vertex_shade(k);
+            // The shading attribute waits until a filled triangle asks for it (`corner_shade`).
+            *out = ProjectedVertex {
+                corner: frame.vertex_geometry(k),
+                shade: VertexShade::new(NO_SHADE),
+            };
         }
         frame.vertices = Vertices::Cached(scratch);
         Ok(frame)
@@ -194,20 +199,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         })
     }
 
-    /// The vertex stage for vertex `k`: transform, project, and its shading attribute (a
-    /// streaming frame's, for the clipper; a cached frame runs it into its scratch).
-    #[cfg(feature = "streaming")]
-    #[inline(never)]
-    fn vertex_stage(&self, k: usize) -> ProjectedVertex {
-        ProjectedVertex {
-            shade: self.vertex_shade(k),
-            ..self.vertex_geometry(k)
-        }
-    }
-
     /// Vertex `k`'s shading attribute (the part of the vertex stage that only filled triangles
     /// read): its lit colour for Gouraud, its normal in camera axes for Phong. Out of line: one
-    /// copy serves the vertex stage and each of a filled triangle's streamed corners.
+    /// copy serves each of a filled triangle's corners.
     #[inline(never)]
     fn vertex_shade(&self, k: usize) -> [i32; 3] {
         let mesh = &self.scene.mesh;
@@ -230,25 +224,36 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         }
     }
 
-    /// Vertex `k` after the vertex stage, from the cache or computed now.
+    /// The shading attribute of vertex `k` of a cached frame (`v`, its scratch entry): found
+    /// the first time a filled triangle asks for it and kept in `v` for the vertex's other
+    /// triangles (see `VertexShade`).
     #[inline]
-    fn vertex(&self, k: usize) -> ProjectedVertex {
+    fn corner_shade(&self, k: usize, v: &ProjectedVertex) -> [i32; 3] {
+        v.shade.get().unwrap_or_else(|| {
+            let shade = self.vertex_shade(k);
+            v.shade.set(shade);
+            shade
+        })
+    }
+
+    /// Vertex `k`'s camera depth (grid units, below 2^30 in magnitude).
+    fn camera_depth(&self, k: usize) -> i32 {
         match self.vertices {
-            Vertices::Cached(v) => v[k],
+            Vertices::Cached(v) => v[k].corner.cam[2],
             #[cfg(feature = "streaming")]
-            Vertices::Rows { .. } => self.vertex_stage(k),
+            Vertices::Rows { .. } => self.vertex_geometry(k).cam[2],
         }
     }
 
     /// Vertex `k` transformed and projected, without its shading attribute. Out of line: one
-    /// copy serves the vertex stage and the streamed corners.
+    /// copy serves the cached frame's vertex stage and the streamed corners.
     #[inline(never)]
-    fn vertex_geometry(&self, k: usize) -> ProjectedVertex {
-        let p = self.scene.mesh.positions()[k];
-        ProjectedVertex {
-            shade: ProjectedVertex::NO_SHADE,
-            ..project_vertex(&self.scene.camera, &self.projection, p)
-        }
+    fn vertex_geometry(&self, k: usize) -> Corner {
+        project_vertex(
+            &self.scene.camera,
+            &self.projection,
+            self.scene.mesh.positions()[k],
+        )
     }
 
     /// Image width in pixels.
@@ -439,8 +444,8 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             // The corners, by reference into the cache (or computed now, streaming).
             #[cfg(feature = "streaming")]
             let owned;
-            let pv: [&ProjectedVertex; 3] = match self.vertices {
-                Vertices::Cached(v) => [&v[idx[0]], &v[idx[1]], &v[idx[2]]],
+            let pv: [&Corner; 3] = match self.vertices {
+                Vertices::Cached(v) => [&v[idx[0]].corner, &v[idx[1]].corner, &v[idx[2]].corner],
                 #[cfg(feature = "streaming")]
                 Vertices::Rows { .. } => {
                     // Built in place: an array `map` here costs the M0 a copy per triangle.
@@ -502,11 +507,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     continue;
                 }
                 let shades = match self.vertices {
-                    Vertices::Cached(_) => [pv[0].shade, pv[1].shade, pv[2].shade],
+                    Vertices::Cached(v) => [0, 1, 2].map(|k| self.corner_shade(idx[k], &v[idx[k]])),
                     #[cfg(feature = "streaming")]
-                    Vertices::Rows { .. } => {
-                        [0, 1, 2].map(|k| self.streamed_shade(idx[k], pv[k], cache))
-                    }
+                    Vertices::Rows { .. } => [0, 1, 2].map(|k| self.streamed_shade(idx[k], cache)),
                 };
                 let corners = attrs.corners(self, idx, shades);
                 let (scale, deep) =
@@ -514,19 +517,22 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 self.fill(&rv, &band, width, scale, sink, &mut scratch, (small, deep));
                 continue;
             }
-            // Corners from the vertex cache carry no camera coordinates nor, maybe, shading
-            // (see `VertexSlot`): a streaming frame runs the vertex stage again for the clipper.
+            // Corners from the vertex cache carry no camera coordinates (see `VertexSlot`): a
+            // streaming frame runs the vertex stage again for the clipper.
             #[cfg(feature = "streaming")]
             let again;
-            let pv = match self.vertices {
-                Vertices::Cached(_) => pv,
+            let (pv, shades) = match self.vertices {
+                Vertices::Cached(v) => (pv, idx.map(|k| self.corner_shade(k, &v[k]))),
                 #[cfg(feature = "streaming")]
                 Vertices::Rows { .. } => {
-                    again = idx.map(|i| self.vertex_stage(i));
-                    [&again[0], &again[1], &again[2]]
+                    again = idx.map(|i| self.vertex_geometry(i));
+                    (
+                        [&again[0], &again[1], &again[2]],
+                        idx.map(|i| self.vertex_shade(i)),
+                    )
                 }
             };
-            let corner = attrs.corners(self, idx, [pv[0].shade, pv[1].shade, pv[2].shade]);
+            let corner = attrs.corners(self, idx, shades);
             self.draw_clipped::<K, N, A>(&pv, corner, clipped, &band, sink, &mut scratch);
         }
     }
@@ -538,7 +544,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     #[inline(never)]
     fn draw_clipped<const K: usize, const N: usize, A: Attributes<K>>(
         &self,
-        pv: &[&ProjectedVertex; 3],
+        pv: &[&Corner; 3],
         corner: [[i32; K]; 3],
         clipped: u8,
         band: &Range<Pixel>,
@@ -792,7 +798,7 @@ fn depth_values<const N: usize>(rv: &mut [RasterVertex<N>], z: &[i64]) -> DepthV
 /// value is `floor(r / 2^(q - p)) = floor(2^(30 + p) / z)`, the same quotient, by a shift. The
 /// values come back apart, for the corners' depth plane once the triangle is to be drawn.
 #[inline]
-fn corner_depths(pv: &[&ProjectedVertex; 3]) -> ([i32; 3], DepthValues) {
+fn corner_depths(pv: &[&Corner; 3]) -> ([i32; 3], DepthValues) {
     let p = pv[0].z_exp.min(pv[1].z_exp).min(pv[2].z_exp) as u32;
     // inv_z is at most 2^30 and z_exp >= p: at most 2^30.
     let d = [0, 1, 2].map(|k| (pv[k].inv_z >> (pv[k].z_exp as u32 - p)) as i32);
@@ -1167,7 +1173,7 @@ mod tests {
                 shading,
                 ..Options::default()
             };
-            let mut scratch = [ProjectedVertex::default(); 3];
+            let mut scratch = [ProjectedVertex::ZERO; 3];
             let frame = Frame::new(&scene, options, 8, 8, &mut scratch);
             if shading.is_built() {
                 built += 1;

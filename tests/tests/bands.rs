@@ -151,6 +151,39 @@ fn cached_frame<'a>(
     (frame, colors, depth)
 }
 
+/// A cached frame's scratch keeps each vertex's shading attribute once a filled triangle has
+/// found it (for the vertex's other triangles, and the frame's next render), and a new frame
+/// starts without them: a fresh scratch and one last used for the other shading give the
+/// streaming frame's pixels, and so does a frame's second render.
+#[test]
+fn a_reused_scratch_gives_a_fresh_scratchs_pixels() {
+    let mut scene = fixshade::load::default_scene().unwrap();
+    scene.image = [96, 72];
+    let core = fixshade::CoreScene::from_desc(&scene).unwrap();
+    let s = core.scene().unwrap();
+    let (w, h) = (core.width, core.height);
+    let mut used = vec![ProjectedVertex::ZERO; core.positions.len()];
+    for shading in SHADERS.into_iter().chain(SHADERS.into_iter().rev()) {
+        let o = opts(shading, fixshade_core::Components::ALL);
+        let mut fresh = vec![ProjectedVertex::ZERO; core.positions.len()];
+        let (_, want, want_depth) = cached_frame(&s, o, w, h, &mut fresh);
+        // The streaming frame finds each attribute its own way (in its vertex cache).
+        let mut rows = vec![0u8; core.positions.len()];
+        let streaming = Frame::new_streaming(&s, o, w, h, &mut rows).unwrap();
+        let (c, d) = render_in_bands::<u32>(&streaming, (w, h), h, &mut []);
+        assert!(c == want && d == want_depth, "{shading:?} streaming");
+        let (frame, colors, depth) = cached_frame(&s, o, w, h, &mut used);
+        assert!(colors == want && depth == want_depth, "{shading:?}");
+        let mut again = vec![Rgb565::new(0, 0, 0); w * h];
+        let mut again_depth = vec![0u32; w * h];
+        frame.render(&mut again, &mut again_depth).unwrap();
+        assert!(
+            again == want && again_depth == want_depth,
+            "{shading:?} again"
+        );
+    }
+}
+
 /// The whole image of `frame` (`w x h`) rendered in bands of `band` rows (the last one shorter)
 /// through `cache`, stitched together: colours and depth.
 fn render_in_bands<D: Depth + Default>(

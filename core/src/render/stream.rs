@@ -232,12 +232,12 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
     /// transformed now and kept there. The cache is two-way set associative: vertex `k` may be
     /// in either slot of set `k mod (len / 2)`, the one used last first (with one slot, that
     /// slot). On the course scene (64 slots, 7-row bands) that takes 18 % fewer transforms
-    /// than mapping each vertex to one slot. Its shading attribute is left out
-    /// ([`ProjectedVertex::NO_SHADE`]) unless the cache holds it: most corners a band walks
-    /// belong only to triangles that draw nothing there (hidden, or covering no pixel centre),
-    /// so [`Frame::streamed_shade`] finds it only for triangles that are filled.
+    /// than mapping each vertex to one slot. Its shading attribute is not found here: most
+    /// corners a band walks belong only to triangles that draw nothing there (hidden, or
+    /// covering no pixel centre), so [`Frame::streamed_shade`] finds it only for triangles that
+    /// are filled.
     #[inline]
-    pub(super) fn streamed_vertex(&self, k: usize, cache: &mut [VertexSlot]) -> ProjectedVertex {
+    pub(super) fn streamed_vertex(&self, k: usize, cache: &mut [VertexSlot]) -> Corner {
         let Some(set) = cache_set(k, cache) else {
             return self.vertex_geometry(k); // no cache
         };
@@ -254,25 +254,21 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         v
     }
 
-    /// The shading attribute of corner `k` of a streaming frame (`v`, from
-    /// [`Frame::streamed_vertex`]): `v`'s own, or found now and kept in `k`'s cache slot if
-    /// that still holds `k`. Out of line: one copy serves the three corners.
+    /// The shading attribute of vertex `k` of a streaming frame: the one its cache slot holds,
+    /// or found now and kept there if a slot still holds `k`. Out of line: one copy serves the
+    /// three corners.
     #[inline(never)]
-    pub(super) fn streamed_shade(
-        &self,
-        k: usize,
-        v: &ProjectedVertex,
-        cache: &mut [VertexSlot],
-    ) -> [i32; 3] {
+    pub(super) fn streamed_shade(&self, k: usize, cache: &mut [VertexSlot]) -> [i32; 3] {
+        let slot = cache_set(k, cache).and_then(|set| set.iter_mut().find(|s| s.holds(k)));
         // NO_SHADE's first component is no vertex stage's.
-        if v.shade[0] != ProjectedVertex::NO_SHADE[0] {
-            return v.shade;
+        if let Some(held) = slot.as_ref().map(|s| s.shade()) {
+            if held[0] != NO_SHADE[0] {
+                return held;
+            }
         }
         let shade = self.vertex_shade(k);
-        if let Some(set) = cache_set(k, cache) {
-            if let Some(slot) = set.iter_mut().find(|s| s.holds(k)) {
-                slot.set_shade(shade);
-            }
+        if let Some(slot) = slot {
+            slot.set_shade(shade);
         }
         shade
     }
