@@ -953,7 +953,7 @@ trait Fragment<const N: usize> {
     /// values, and the span loop then carries only the depth (and the ray) from pixel to pixel.
     /// That frees registers for the Phong light formula (measured: Cortex-M3 Phong 1.3 % fewer
     /// instructions at 240 x 240 and 2.2 % at 512 x 512, Cortex-M0 0.4 %, host 0.2 %), and
-    /// costs Gouraud, whose shading needs few (M3 0.5 % more).
+    /// costs Gouraud, whose shading needs few: M3 0.6 % more, for 0.3 % fewer on the M0.
     const REBUILT: bool;
     fn start(&self, i: Pixel, j: Pixel) -> Self::Ray;
     fn step(&self, ray: &mut Self::Ray);
