@@ -167,10 +167,11 @@ fn a_reused_scratch_gives_a_fresh_scratchs_pixels() {
         let o = opts(shading, fixshade_core::Components::ALL);
         let mut fresh = vec![ProjectedVertex::ZERO; core.positions.len()];
         let (_, want, want_depth) = cached_frame(&s, o, w, h, &mut fresh);
-        // The streaming frame finds each attribute its own way (in its vertex cache).
+        // The streaming frame keeps each attribute its own way (in its vertex cache).
         let mut rows = vec![0u8; core.positions.len()];
         let streaming = Frame::new_streaming(&s, o, w, h, &mut rows).unwrap();
-        let (c, d) = render_in_bands::<u32>(&streaming, (w, h), h, &mut []);
+        let mut cache = vec![VertexSlot::EMPTY; 64];
+        let (c, d) = render_in_bands::<u32>(&streaming, (w, h), h, &mut cache);
         assert!(c == want && d == want_depth, "{shading:?} streaming");
         let (frame, colors, depth) = cached_frame(&s, o, w, h, &mut used);
         assert!(colors == want && depth == want_depth, "{shading:?}");
