@@ -507,9 +507,9 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     continue;
                 }
                 let shades = match self.vertices {
-                    Vertices::Cached(v) => [0, 1, 2].map(|k| self.corner_shade(idx[k], &v[idx[k]])),
+                    Vertices::Cached(v) => idx.map(|k| self.corner_shade(k, &v[k])),
                     #[cfg(feature = "streaming")]
-                    Vertices::Rows { .. } => [0, 1, 2].map(|k| self.streamed_shade(idx[k], cache)),
+                    Vertices::Rows { .. } => idx.map(|k| self.streamed_shade(k, cache)),
                 };
                 let corners = attrs.corners(self, idx, shades);
                 let (scale, deep) =
