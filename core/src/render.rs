@@ -908,7 +908,6 @@ impl<C: PixelColor + From<Rgb888>, D: Depth> Target<'_, C, D> {
         fragment: &F,
     ) {
         let mut acc = planes.at(i0, j);
-        let first = acc.values;
         let mut ray = fragment.start(i0, j);
         // Rows and columns were clipped to the band: the span is in bounds. Its pixels are
         // taken as two slices, checked once a span rather than at each pixel.
@@ -924,7 +923,8 @@ impl<C: PixelColor + From<Rgb888>, D: Depth> Target<'_, C, D> {
                 let pixel = if F::REBUILT {
                     Acc {
                         depth: acc.depth,
-                        values: Acc::values_along(&first, planes, n),
+                        // acc.values stay the span's first pixel's: only the depth steps.
+                        values: Acc::values_along(&acc.values, planes, n),
                     }
                 } else {
                     acc
