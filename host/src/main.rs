@@ -354,7 +354,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             resize(&mut desc, &size)?;
             warn_if_grid_coarse(&desc, scene.as_ref());
             let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv, band)?;
-            write_atomic(&output, text.as_bytes())?;
+            fixshade::output::write_file(&output, text.as_bytes())?;
             println!(
                 "baked {} to {}",
                 scene_name(scene.as_ref()),
@@ -497,8 +497,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             if let Some(path) = json {
                 let text =
                     serde_json::to_string_pretty(&points).map_err(|e| SceneError(e.to_string()))?;
-                std::fs::write(&path, text)
-                    .map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))?;
+                fixshade::output::write_file(&path, text.as_bytes())?;
             }
             if let Some(path) = plot {
                 fixshade::bench::plot(&points, &path)?;
@@ -612,19 +611,6 @@ fn resize(desc: &mut SceneDesc, size: &ImageSize) -> Result<(), SceneError> {
         desc.image[1] = h;
     }
     desc.validate()
-}
-
-/// Writes a file through a temporary beside it, so a failure leaves no partial file.
-fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), SceneError> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| SceneError(format!("{}: not a file path", path.display())))?;
-    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
-    let res = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
-    if res.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    res.map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))
 }
 
 fn stats_json(shader: &str, light: &str, s: &ErrorStats) -> serde_json::Value {

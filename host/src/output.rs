@@ -33,25 +33,49 @@ pub fn check_extension(path: &Path, ext: &str, what: &str) -> Result<(), SceneEr
     }
 }
 
-/// Writes `img` as PNG to `path` atomically. A name ending in another image format's extension
-/// (`.jpg`, say) is refused rather than given PNG data; a name with no extension is written.
-pub fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), SceneError> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| SceneError(format!("{}: not a file path", path.display())))?;
-    check_extension(path, "png", "images")?;
+/// Writes the file `path` through `write`, which is given a temporary beside it, renamed to
+/// `path` once written, so that a failed run never leaves a partial file. A directory (or a
+/// name ending in `/`) is refused before anything is written.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), SceneError> {
+    let named_dir = path
+        .as_os_str()
+        .to_string_lossy()
+        .ends_with(std::path::MAIN_SEPARATOR);
+    let name = match path.file_name() {
+        Some(name) if !named_dir && !path.is_dir() => name,
+        _ => {
+            return Err(SceneError(format!(
+                "{}: is a directory, not a file to write",
+                path.display()
+            )))
+        }
+    };
     let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
-    let res = img
-        .save_with_format(&tmp, image::ImageFormat::Png)
-        .map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))
-        .and_then(|_| {
-            std::fs::rename(&tmp, path)
-                .map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))
-        });
+    let res = write(&tmp).and_then(|_| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
     if res.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
-    res
+    res.map_err(|e| SceneError(format!("{}: cannot write: {e}", path.display())))
+}
+
+/// Writes `bytes` to the file `path` atomically (see [`write_atomic`]).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), SceneError> {
+    write_atomic(path, |tmp| {
+        std::fs::write(tmp, bytes).map_err(|e| e.to_string())
+    })
+}
+
+/// Writes `img` as PNG to `path` atomically. A name ending in another image format's extension
+/// (`.jpg`, say) is refused rather than given PNG data; a name with no extension is written.
+pub fn save_png(img: &image::RgbImage, path: &Path) -> Result<(), SceneError> {
+    check_extension(path, "png", "images")?;
+    write_atomic(path, |tmp| {
+        img.save_with_format(tmp, image::ImageFormat::Png)
+            .map_err(|e| e.to_string())
+    })
 }
 
 /// Images side by side with a gap (all the same height).

@@ -100,6 +100,9 @@ fn malformed_obj_files() {
             "v 0 0 0 -1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
             vec!["colour of vertex 0"],
         ),
+        // Files of no faces: other text (every unknown statement is skipped), or vertices alone.
+        ("text.obj", "hello\n", vec!["no triangles"]),
+        ("points.obj", TRI, vec!["no triangles"]),
     ] {
         fails(&write(&d, name, text), &expect);
     }
@@ -248,6 +251,11 @@ fn malformed_npz_files() {
             "faceshape.npz",
             with("face_indices", npy("<i8", "(3,)", &i8s(&[0, 1, 2]))),
             vec![],
+        ),
+        (
+            "nofaces.npz",
+            with("face_indices", npy("<i8", "(0, 3)", &[])),
+            vec!["no triangles"],
         ),
         (
             "facefloat.npz",
@@ -565,6 +573,38 @@ fn other_bad_invocations() {
     for f in ["x.jpg", "plot.png", "x.rs"] {
         assert!(!d.join(f).exists(), "{f} written despite the error");
     }
+    // Every output named as a directory, before or after the work: refused, nothing written.
+    let out = |ext: &str| {
+        std::fs::create_dir_all(d.join(format!("out.{ext}"))).unwrap();
+        p(&format!("out.{ext}"))
+    };
+    let (png, rs, json, svg) = (out("png"), out("rs"), out("json"), out("svg"));
+    let slash = format!("{}/", p("out"));
+    for args in [
+        vec!["render", "-o", &slash],
+        vec!["render", "-o", &png],
+        vec!["bake", "--width", "8", "--height", "8", "-o", &rs],
+        vec!["bench", "--frames", "1", "--width", "8", "--json", &json],
+        vec!["bench", "--frames", "1", "--width", "8", "--plot", &svg],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("is a directory") && err.lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+    let left: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".tmp") || n == "out")
+        .collect();
+    assert!(left.is_empty(), "{left:?} written");
 }
 
 /// `compare --depth-bits 16` renders the built-in scene through a 16-bit depth buffer within

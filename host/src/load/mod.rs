@@ -16,7 +16,8 @@ pub const DEFAULT_SCENE_TOML: &str = include_str!("../../../data/default.toml");
 /// The mesh the default scene names.
 pub const DEFAULT_SCENE_OBJ: &str = include_str!("../../../data/default.obj");
 
-/// Loads a scene from a file, by its extension. Messages start with the file's path.
+/// Loads a scene from a file, by its extension; a file with no triangles is refused. Messages
+/// start with the file's path.
 pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
     let named = |e: SceneError| SceneError(format!("{}: {}", path.display(), e.0));
     let ext = path
@@ -24,7 +25,7 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     let bytes = read_file(path).map_err(named)?;
-    match ext.as_deref() {
+    let scene = match ext.as_deref() {
         Some("npz") => npz::load_npz(&bytes).map_err(named),
         Some("obj") => {
             let text = std::str::from_utf8(&bytes)
@@ -50,7 +51,15 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, SceneError> {
         _ => Err(named(SceneError(
             "unknown scene type: expected a .npz, .obj or .toml file".into(),
         ))),
+    }?;
+    // A scene may hold no triangles (it renders the background), but a file of none is
+    // never what its user meant to render: an OBJ file of some other text, say.
+    if scene.triangles.is_empty() {
+        return Err(named(SceneError(
+            "the mesh has no triangles (an OBJ mesh's `f` lines): nothing to draw".into(),
+        )));
     }
+    Ok(scene)
 }
 
 /// The built-in default scene.
