@@ -142,28 +142,35 @@ impl LightModel {
         const SUM_MAX: u32 = 1 << 28;
         let mut sum = [0u32; 3];
 
-        // Cosines clamp to [-1, 1] (Q2.30): it keeps a unit vector's rounding (a length up to
-        // 1 + 2^-13) and a caller's non-unit normals (I2F14 allows up to 2 per component) from
-        // overflowing below. `v` and each `l` are unit vectors (or zero) from `normalize_q15`,
-        // so their dot products with a vector of components up to 2^15 (every unit normal, and
-        // each other) take 32-bit arithmetic, `dot_small`: the same values. Measured, that is
-        // the fewest instructions for `l.v` on every target, and for `n` with the others on
-        // 32-bit targets, where a 64-bit clamp takes 19 instructions (Cortex-M3 Phong 2.5 %
-        // fewer), but not on x86-64 (host Phong 0.9 % more). A normal not known to be a unit
-        // vector is tested for it on ARMv6-M alone, whose 64-bit products take four 16-bit
-        // ones (3 % fewer instructions there; on a Cortex-M3 the test costs more than it saves).
+        // Cosines clamp to [-1, 1] (Q2.30): it keeps a caller's non-unit normals (I2F14 allows
+        // up to 2 per component) from overflowing below. `v` and each `l` are unit vectors (or
+        // zero) from `normalize_q15`, as the Phong fragment's normal is (`unit_normal`): their
+        // cosines with each other are not clamped: a unit vector's rounding (a length up to
+        // 1 + 2^-13) takes one at most 2^18 past 1 (2^-12 of it), which the bounds below
+        // allow, and which is within that rounding's own error (the course scene's pixels are
+        // the same; Cortex-M3 Phong 1.1 % fewer instructions, the host's 1.8 %). On 32-bit
+        // targets such a dot product takes 32-bit arithmetic, `dot_small` (its components are
+        // at most 2^15): the same value. A normal not known to be a unit vector is tested for
+        // components of at most 2^15 on ARMv6-M alone, whose 64-bit products take four 16-bit
+        // ones (3 % fewer instructions there; on a Cortex-M3 the test costs more than it saves),
+        // and its cosines are clamped in 32 bits. Elsewhere, on a 32-bit target, the 64-bit dot
+        // product is clamped from its value divided by 4 in 32 bits (`clamp_cosine`): `n` is
+        // an `I2F14` normal in Q1.15 (components below 2^16 in magnitude), so every dot product
+        // here is below 2^33.
         let small = (unit_normal && cfg!(target_pointer_width = "32"))
             || (cfg!(armv6m) && n.iter().all(|c| c.unsigned_abs() <= 1 << 15));
-        // Where `small` is not known, on a 32-bit target, the 64-bit dot product is clamped from
-        // its value divided by 4 in 32 bits (`clamp_cosine`): `n` is a unit vector or an
-        // `I2F14` normal in Q1.15 (components below 2^16 in magnitude), so every dot product
-        // here is below 2^33.
         let cos = |a: [i32; 3], b: [i32; 3], small: bool| {
             if small {
-                // Clamped in 32 bits, where the value is: the same result.
-                dot_small(a, b).clamp(-(1 << 30), 1 << 30) as i64
+                let d = dot_small(a, b);
+                if unit_normal {
+                    d as i64
+                } else {
+                    d.clamp(-(1 << 30), 1 << 30) as i64
+                }
             } else if cfg!(target_pointer_width = "32") {
                 clamp_cosine(dot(a, b))
+            } else if unit_normal {
+                dot(a, b)
             } else {
                 dot(a, b).clamp(-(1 << 30), 1 << 30)
             }
@@ -176,10 +183,16 @@ impl LightModel {
                 continue;
             }
             // Every factor below fits 32 bits and is typed so: one multiply each on a Cortex-M3.
-            let nl = nl as u32; // Q2.30, <= 2^30
+            // N.L is at most 1 (Q2.30), clamped here for unit vectors (whose cosines may pass 1
+            // by up to 2^18, see above).
+            let nl = if unit_normal {
+                (nl as u32).min(1 << 30)
+            } else {
+                nl as u32
+            };
             let mut t = mul_u32_wide(self.kd as u32, nl); // kd < 2^32: below 2^62
             if self.ks > 0 {
-                // R.V = 2 (N.L)(N.V) - L.V, Q2.30: the product is at most 2^61.
+                // R.V = 2 (N.L)(N.V) - L.V, Q2.30: the product is below 2^61 + 2^49.
                 let rv = (mul_wide(nl as i32, nv as i32) >> 29) - cos(l, v, true);
                 let rv = rv.clamp(0, 1 << 30) as u32;
                 let spec = self.power(rv);
@@ -470,6 +483,71 @@ mod tests {
         }
     }
 
+    /// A unit normal's cosines go unclamped (`unit_normal`): with the longest vectors that
+    /// `normalize_q15` rounds to (so cosines up to 2^18 past 1) and every coefficient up to
+    /// the U16F16 maximum, nothing overflows (overflow checks are on in tests), the result is
+    /// that of saturating 64-bit arithmetic throughout, and the clamped path's wherever no
+    /// cosine but N.L (clamped either way) passes 1.
+    #[test]
+    fn unclamped_unit_cosines_stay_in_range() {
+        let mut next = crate::fixmath::xorshift(0x6a09_e667_f3bc_c908);
+        let len2 = |u: [i32; 3]| dot(u, u);
+        let mut vectors: std::vec::Vec<[i32; 3]> = (0..200_000)
+            .filter_map(|_| {
+                let v = [0; 3].map(|_| (next() % (1 << 20)) as i32 - (1 << 19));
+                crate::fixmath::normalize_q15(v)
+            })
+            .collect();
+        // The 16 longest (each past 1) first, then others.
+        vectors.sort_unstable_by_key(|&u| core::cmp::Reverse(len2(u)));
+        assert!(len2(vectors[15]) > 1 << 30);
+        vectors.truncate(16);
+        vectors.extend((0..48).map(|_| {
+            let v = [0; 3].map(|_| (next() % (1 << 17)) as i32 - (1 << 16));
+            crate::fixmath::normalize_q15(v).unwrap_or([0, 0, S])
+        }));
+        let (mut past_one, mut same) = (0, 0);
+        for case in 0..20_000usize {
+            let mut q = || U16F16::from_bits((next() >> (32 + next() % 32)) as u32);
+            let m = Material {
+                ka: q(),
+                kd: q(),
+                ks: q(),
+                n: U16F16::from_bits(((case % 40) << 16) as u32 | (case % 3) as u32 * 21_845),
+                ambient: [q(), q(), q()],
+            };
+            let lights: std::vec::Vec<Light> = (0..1 + case % MAX_LIGHTS)
+                .map(|_| Light {
+                    position: [0, 0, 0],
+                    intensity: [q(), q(), q()],
+                })
+                .collect();
+            let model = LightModel::new(&m, &lights, Components::ALL, &cam());
+            // Long vectors alike in a quarter of the cases (n = v = l: every cosine past 1).
+            let pick = |k: usize| {
+                if case % 4 == 0 {
+                    vectors[case / 4 % 16]
+                } else {
+                    vectors[(case * 7 + k * 13) % vectors.len()]
+                }
+            };
+            let (n, v) = (pick(0), pick(1));
+            let l: std::vec::Vec<[i32; 3]> = (0..lights.len()).map(|k| pick(2 + k)).collect();
+            let color = [0; 3].map(|_| (next() >> (48 + next() % 16)) as u32);
+            let mut each = l.iter();
+            let unclamped = model.intensity_with(n, true, v, color, |_| *each.next().unwrap());
+            let exact = saturating_intensity_with(&model, n, v, &l, color, false);
+            assert_eq!(unclamped, exact, "case {case}");
+            if l.iter().all(|&l| dot(l, v) <= 1 << 30) && dot(n, v) <= 1 << 30 {
+                assert_eq!(unclamped, model.intensity(n, v, &l, color), "case {case}");
+                same += 1;
+            } else {
+                past_one += 1;
+            }
+        }
+        assert!(past_one > 4_000 && same > 4_000, "{past_one} {same}");
+    }
+
     /// The light sum in saturating 64-bit arithmetic throughout.
     fn saturating_intensity(
         model: &LightModel,
@@ -478,11 +556,30 @@ mod tests {
         l: &[[i32; 3]],
         color: [u32; 3],
     ) -> [u32; 3] {
-        let cos = |a: [i32; 3], b: [i32; 3]| dot(a, b).clamp(-(1 << 30), 1 << 30);
+        saturating_intensity_with(model, n, v, l, color, true)
+    }
+
+    /// [`saturating_intensity`] with every cosine clamped to [-1, 1] (`clamped`), or (unit
+    /// vectors) only N.L, to at most 1.
+    fn saturating_intensity_with(
+        model: &LightModel,
+        n: [i32; 3],
+        v: [i32; 3],
+        l: &[[i32; 3]],
+        color: [u32; 3],
+        clamped: bool,
+    ) -> [u32; 3] {
+        let cos = |a: [i32; 3], b: [i32; 3]| {
+            if clamped {
+                dot(a, b).clamp(-(1 << 30), 1 << 30)
+            } else {
+                dot(a, b)
+            }
+        };
         let nv = cos(n, v);
         let mut sum = [0u64; 3];
         for (light, l) in model.lights.iter().zip(l) {
-            let nl = cos(n, *l);
+            let nl = cos(n, *l).min(1 << 30);
             if nl <= 0 {
                 continue;
             }
