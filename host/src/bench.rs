@@ -216,86 +216,91 @@ pub fn mark_pareto(points: &mut [SweepPoint]) {
 
 /// Milliseconds per frame against error (mean and p99), Pareto points ringed, as SVG.
 pub fn plot(points: &[SweepPoint], path: &std::path::Path) -> Result<(), SceneError> {
-    use plotters::prelude::*;
     crate::output::check_extension(path, "svg", "plots")?;
-    let fail =
-        |e: &dyn std::fmt::Display| SceneError(format!("{}: cannot plot: {e}", path.display()));
     // Drawn into memory, then written as any output file is (`output::write_file`).
     let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 520)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| fail(&e))?;
-        let max_ms = points
-            .iter()
-            .map(|p| p.result.ms_median)
-            .fold(0.0, f64::max)
-            * 1.15
-            + 0.1;
-        let max_err = points
-            .iter()
-            .map(|p| p.result.error.mean.max(p.result.error.p99 as f64))
-            .fold(0.0, f64::max)
-            * 1.15
-            + 0.1;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                "fixshade: milliseconds per frame against error",
-                ("sans-serif", 22),
-            )
-            .margin(16)
-            .x_label_area_size(40)
-            .y_label_area_size(56)
-            .build_cartesian_2d(0.0..max_ms, 0.0..max_err)
-            .map_err(|e| fail(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc("ms per frame (median)")
-            .y_desc("error, 8-bit levels")
-            .draw()
-            .map_err(|e| fail(&e))?;
-        for (label, colour, f) in [
-            (
-                "mean error",
-                BLUE,
-                (|p: &SweepPoint| p.result.error.mean) as fn(&SweepPoint) -> f64,
-            ),
-            ("p99 error", RED, |p: &SweepPoint| p.result.error.p99 as f64),
-        ] {
-            chart
-                .draw_series(
-                    points
-                        .iter()
-                        .map(|p| Circle::new((p.result.ms_median, f(p)), 5, colour.filled())),
-                )
-                .map_err(|e| fail(&e))?
-                .label(label)
-                .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
-            chart
-                .draw_series(
-                    points.iter().filter(|p| p.pareto).map(|p| {
-                        Circle::new((p.result.ms_median, f(p)), 10, colour.stroke_width(2))
-                    }),
-                )
-                .map_err(|e| fail(&e))?;
-            chart
-                .draw_series(points.iter().map(|p| {
-                    Text::new(
-                        format!("{} {}", p.shader, p.precision),
-                        (p.result.ms_median, f(p)),
-                        ("sans-serif", 13),
-                    )
-                }))
-                .map_err(|e| fail(&e))?;
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE)
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| fail(&e))?;
-        root.present().map_err(|e| fail(&e))?;
-    }
+    draw_plot(points, &mut svg)
+        .map_err(|e| SceneError(format!("{}: cannot plot: {e}", path.display())))?;
     crate::output::write_file(path, svg.as_bytes())
+}
+
+/// [`plot`]'s drawing, into `svg`.
+fn draw_plot(points: &[SweepPoint], svg: &mut String) -> Result<(), String> {
+    use plotters::prelude::*;
+    let fail = |e: &dyn std::fmt::Display| e.to_string();
+    let root = SVGBackend::with_string(svg, (900, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let max_ms = points
+        .iter()
+        .map(|p| p.result.ms_median)
+        .fold(0.0, f64::max)
+        * 1.15
+        + 0.1;
+    let max_err = points
+        .iter()
+        .map(|p| p.result.error.mean.max(p.result.error.p99 as f64))
+        .fold(0.0, f64::max)
+        * 1.15
+        + 0.1;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "fixshade: milliseconds per frame against error",
+            ("sans-serif", 22),
+        )
+        .margin(16)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0.0..max_ms, 0.0..max_err)
+        .map_err(|e| fail(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("ms per frame (median)")
+        .y_desc("error, 8-bit levels")
+        .draw()
+        .map_err(|e| fail(&e))?;
+    for (label, colour, f) in [
+        (
+            "mean error",
+            BLUE,
+            (|p: &SweepPoint| p.result.error.mean) as fn(&SweepPoint) -> f64,
+        ),
+        ("p99 error", RED, |p: &SweepPoint| p.result.error.p99 as f64),
+    ] {
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|p| Circle::new((p.result.ms_median, f(p)), 5, colour.filled())),
+            )
+            .map_err(|e| fail(&e))?
+            .label(label)
+            .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .filter(|p| p.pareto)
+                    .map(|p| Circle::new((p.result.ms_median, f(p)), 10, colour.stroke_width(2))),
+            )
+            .map_err(|e| fail(&e))?;
+        chart
+            .draw_series(points.iter().map(|p| {
+                Text::new(
+                    format!("{} {}", p.shader, p.precision),
+                    (p.result.ms_median, f(p)),
+                    ("sans-serif", 13),
+                )
+            }))
+            .map_err(|e| fail(&e))?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE)
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
 }
 
 /// A smooth sphere of about `triangles` triangles, framed like an OBJ given alone.
