@@ -513,7 +513,7 @@ mod tests {
                 ka: q(),
                 kd: q(),
                 ks: q(),
-                n: U16F16::from_bits(((case % 40) << 16) as u32 | (case % 3) as u32 * 21_845),
+                n: U16F16::from_bits(((case % 40) << 16) as u32 | ((case % 3) as u32 * 21_845)),
                 ambient: [q(), q(), q()],
             };
             let lights: std::vec::Vec<Light> = (0..1 + case % MAX_LIGHTS)
