@@ -435,6 +435,34 @@ mod tests {
         assert!(at(3.0) < at(2.5) && at(2.5) < at(2.0));
     }
 
+    /// A light model for random case `case`: coefficients and intensities from tiny to the
+    /// U16F16 maximum, whole exponents up to 39 (a fraction as well in a third of the cases),
+    /// and 1 to `MAX_LIGHTS` lights.
+    fn random_model(case: usize, next: &mut impl FnMut() -> u64) -> LightModel {
+        let mut q = || U16F16::from_bits((next() >> (32 + next() % 32)) as u32);
+        let m = Material {
+            ka: q(),
+            kd: q(),
+            ks: q(),
+            n: U16F16::from_bits(
+                ((case % 40) << 16) as u32
+                    | if case % 3 == 0 {
+                        case * 40_503 % 65_536
+                    } else {
+                        0
+                    } as u32,
+            ),
+            ambient: [q(), q(), q()],
+        };
+        let lights: std::vec::Vec<Light> = (0..1 + case % MAX_LIGHTS)
+            .map(|_| Light {
+                position: [0, 0, 0],
+                intensity: [q(), q(), q()],
+            })
+            .collect();
+        LightModel::new(&m, &lights, Components::ALL, &cam())
+    }
+
     /// The 32-bit light sum (clamped at 2^28) against the plain 64-bit saturating one it
     /// replaced, over random vectors, colours, materials and lights up to the formats' limits.
     #[test]
@@ -447,37 +475,14 @@ mod tests {
         let vectors: std::vec::Vec<[i32; 3]> = (0..64).map(|_| unit()).collect();
         let mut next = crate::fixmath::xorshift(0x2b99_2ddf_a232_49d6);
         for case in 0..20_000 {
-            // Coefficients and intensities from tiny to the U16F16 maximum.
-            let mut q = || U16F16::from_bits((next() >> (32 + next() % 32)) as u32);
-            let m = Material {
-                ka: q(),
-                kd: q(),
-                ks: q(),
-                // Whole exponents, and in a third of the cases a fraction as well.
-                n: U16F16::from_bits(
-                    ((case % 40) << 16) as u32
-                        | if case % 3 == 0 {
-                            case * 40_503 % 65_536
-                        } else {
-                            0
-                        } as u32,
-                ),
-                ambient: [q(), q(), q()],
-            };
-            let lights: std::vec::Vec<Light> = (0..1 + case % MAX_LIGHTS)
-                .map(|_| Light {
-                    position: [0, 0, 0],
-                    intensity: [q(), q(), q()],
-                })
-                .collect();
-            let model = LightModel::new(&m, &lights, Components::ALL, &cam());
+            let model = random_model(case, &mut next);
             let pick = |k: usize| vectors[(case * 7 + k * 13) % vectors.len()];
             let (n, v) = (pick(0), pick(1));
-            let l: std::vec::Vec<[i32; 3]> = (0..lights.len()).map(|k| pick(2 + k)).collect();
+            let l: std::vec::Vec<[i32; 3]> = (0..model.lights.len()).map(|k| pick(2 + k)).collect();
             let color = [0; 3].map(|_| (next() >> (48 + next() % 16)) as u32);
             assert_eq!(
                 model.intensity(n, v, &l, color),
-                saturating_intensity(&model, n, v, &l, color),
+                saturating_intensity(&model, n, v, &l, color, true),
                 "case {case}"
             );
         }
@@ -508,21 +513,7 @@ mod tests {
         }));
         let (mut past_one, mut same) = (0, 0);
         for case in 0..20_000usize {
-            let mut q = || U16F16::from_bits((next() >> (32 + next() % 32)) as u32);
-            let m = Material {
-                ka: q(),
-                kd: q(),
-                ks: q(),
-                n: U16F16::from_bits(((case % 40) << 16) as u32 | ((case % 3) as u32 * 21_845)),
-                ambient: [q(), q(), q()],
-            };
-            let lights: std::vec::Vec<Light> = (0..1 + case % MAX_LIGHTS)
-                .map(|_| Light {
-                    position: [0, 0, 0],
-                    intensity: [q(), q(), q()],
-                })
-                .collect();
-            let model = LightModel::new(&m, &lights, Components::ALL, &cam());
+            let model = random_model(case, &mut next);
             // Long vectors alike in a quarter of the cases (n = v = l: every cosine past 1).
             let pick = |k: usize| {
                 if case % 4 == 0 {
@@ -532,11 +523,11 @@ mod tests {
                 }
             };
             let (n, v) = (pick(0), pick(1));
-            let l: std::vec::Vec<[i32; 3]> = (0..lights.len()).map(|k| pick(2 + k)).collect();
+            let l: std::vec::Vec<[i32; 3]> = (0..model.lights.len()).map(|k| pick(2 + k)).collect();
             let color = [0; 3].map(|_| (next() >> (48 + next() % 16)) as u32);
             let mut each = l.iter();
             let unclamped = model.intensity_with(n, true, v, color, |_| *each.next().unwrap());
-            let exact = saturating_intensity_with(&model, n, v, &l, color, false);
+            let exact = saturating_intensity(&model, n, v, &l, color, false);
             assert_eq!(unclamped, exact, "case {case}");
             if l.iter().all(|&l| dot(l, v) <= 1 << 30) && dot(n, v) <= 1 << 30 {
                 assert_eq!(unclamped, model.intensity(n, v, &l, color), "case {case}");
@@ -548,20 +539,9 @@ mod tests {
         assert!(past_one > 4_000 && same > 4_000, "{past_one} {same}");
     }
 
-    /// The light sum in saturating 64-bit arithmetic throughout.
+    /// The light sum in saturating 64-bit arithmetic throughout, with every cosine clamped to
+    /// [-1, 1] (`clamped`), or (unit vectors) only N.L, to at most 1.
     fn saturating_intensity(
-        model: &LightModel,
-        n: [i32; 3],
-        v: [i32; 3],
-        l: &[[i32; 3]],
-        color: [u32; 3],
-    ) -> [u32; 3] {
-        saturating_intensity_with(model, n, v, l, color, true)
-    }
-
-    /// [`saturating_intensity`] with every cosine clamped to [-1, 1] (`clamped`), or (unit
-    /// vectors) only N.L, to at most 1.
-    fn saturating_intensity_with(
         model: &LightModel,
         n: [i32; 3],
         v: [i32; 3],

@@ -546,9 +546,17 @@ fn other_bad_invocations() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("16 or 32 bits"));
-    // Output named for another format, and bands of no rows: one line each, nothing written.
+    // Output named for another format, bands of no rows, and every output named as a
+    // directory (refused before or after the work): one line each, nothing written.
     let p = |f: &str| d.join(f).display().to_string();
     let (jpg, plot, baked) = (p("x.jpg"), p("plot.png"), p("x.rs"));
+    let out = |ext: &str| {
+        std::fs::create_dir_all(d.join(format!("out.{ext}"))).unwrap();
+        p(&format!("out.{ext}"))
+    };
+    let (png, rs, json, svg) = (out("png"), out("rs"), out("json"), out("svg"));
+    let slash = format!("{}/", p("out"));
+    let dir = "is a directory";
     let cases = [
         (vec!["render", "-o", &jpg], "name the file .png"),
         (
@@ -557,6 +565,20 @@ fn other_bad_invocations() {
         ),
         (vec!["info", "--band", "0"], "--band 0"),
         (vec!["bake", "--band", "0", "-o", &baked], "--band 0"),
+        (vec!["render", "-o", &slash], dir),
+        (vec!["render", "-o", &png], dir),
+        (
+            vec!["bake", "--width", "8", "--height", "8", "-o", &rs],
+            dir,
+        ),
+        (
+            vec!["bench", "--frames", "1", "--width", "8", "--json", &json],
+            dir,
+        ),
+        (
+            vec!["bench", "--frames", "1", "--width", "8", "--plot", &svg],
+            dir,
+        ),
     ];
     for (args, expect) in cases {
         let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
@@ -570,41 +592,15 @@ fn other_bad_invocations() {
             "{args:?}: {err}"
         );
     }
-    for f in ["x.jpg", "plot.png", "x.rs"] {
-        assert!(!d.join(f).exists(), "{f} written despite the error");
-    }
-    // Every output named as a directory, before or after the work: refused, nothing written.
-    let out = |ext: &str| {
-        std::fs::create_dir_all(d.join(format!("out.{ext}"))).unwrap();
-        p(&format!("out.{ext}"))
-    };
-    let (png, rs, json, svg) = (out("png"), out("rs"), out("json"), out("svg"));
-    let slash = format!("{}/", p("out"));
-    for args in [
-        vec!["render", "-o", &slash],
-        vec!["render", "-o", &png],
-        vec!["bake", "--width", "8", "--height", "8", "-o", &rs],
-        vec!["bench", "--frames", "1", "--width", "8", "--json", &json],
-        vec!["bench", "--frames", "1", "--width", "8", "--plot", &svg],
-    ] {
-        let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
-            .args(&args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert!(
-            err.contains("is a directory") && err.lines().count() == 1,
-            "{args:?}: {err}"
-        );
-    }
     let left: Vec<_> = std::fs::read_dir(&d)
         .unwrap()
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().to_string())
-        .filter(|n| n.ends_with(".tmp") || n == "out")
+        .filter(|n| {
+            ["x.jpg", "plot.png", "x.rs", "out"].contains(&n.as_str()) || n.ends_with(".tmp")
+        })
         .collect();
-    assert!(left.is_empty(), "{left:?} written");
+    assert!(left.is_empty(), "{left:?} written despite the error");
 }
 
 /// `compare --depth-bits 16` renders the built-in scene through a 16-bit depth buffer within
