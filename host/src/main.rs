@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand, ValueEnum};
 use fixshade::compare::{compare, heat_map, ErrorStats};
 use fixshade::load::{default_scene, load_scene, scene_name};
-use fixshade::output::{save_png, sheet, to_image};
+use fixshade::output::{check_output, save_png, sheet, to_image};
 use fixshade::{core_image_with_depth, reference_image, DepthBits, SceneDesc, SceneError};
 use fixshade_core::{Components, Culling, Options, Precision, Shading};
 use std::path::PathBuf;
@@ -297,6 +297,9 @@ fn run(cli: Cli) -> Result<(), SceneError> {
         } => {
             let (_, precision) = fixshade::bench::precision_named(&opts.precision)?;
             let base = options(opts.shader, &opts.light, opts.cull, precision)?;
+            if figures.is_none() {
+                check_output(&output, Some(("png", "images")))?;
+            }
             let mut desc = load(opts.scene.as_ref())?;
             resize(&mut desc, &opts.size)?;
             if !reference {
@@ -350,6 +353,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
         } => {
             let (_, pv) = fixshade::bench::precision_named(&precision)?;
             check_band(band)?;
+            check_output(&output, None)?;
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, &size)?;
             warn_if_grid_coarse(&desc, scene.as_ref());
@@ -390,7 +394,10 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 ));
             }
             if let Some(path) = &plot {
-                fixshade::output::check_extension(path, "svg", "plots")?;
+                check_output(path, Some(("svg", "plots")))?;
+            }
+            if let Some(path) = &json {
+                check_output(path, None)?;
             }
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, &size)?;
@@ -516,6 +523,9 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             size,
         } => {
             let (_, precision) = fixshade::bench::precision_named(&precision)?;
+            if let Some(path) = &diff {
+                check_output(path, Some(("png", "images")))?;
+            }
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, &size)?;
             warn_if_grid_coarse(&desc, scene.as_ref());

@@ -33,6 +33,39 @@ pub fn check_extension(path: &Path, ext: &str, what: &str) -> Result<(), SceneEr
     }
 }
 
+/// Checks, before any work, that `path` can name an output file: named for `ext` (the
+/// extension and what such files hold, see [`check_extension`]) where given, not a directory,
+/// and in a directory that exists. So a long run never fails at its end for its file's name.
+pub fn check_output(path: &Path, ext: Option<(&str, &str)>) -> Result<(), SceneError> {
+    if let Some((ext, what)) = ext {
+        check_extension(path, ext, what)?;
+    }
+    file_name(path)?;
+    match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() && !dir.is_dir() => Err(SceneError(format!(
+            "{}: cannot write: no directory {}",
+            path.display(),
+            dir.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// The file name of an output path; a directory (or a name ending in `/`) is refused.
+fn file_name(path: &Path) -> Result<&std::ffi::OsStr, SceneError> {
+    let named_dir = path
+        .as_os_str()
+        .to_string_lossy()
+        .ends_with(std::path::MAIN_SEPARATOR);
+    match path.file_name() {
+        Some(name) if !named_dir && !path.is_dir() => Ok(name),
+        _ => Err(SceneError(format!(
+            "{}: is a directory, not a file to write",
+            path.display()
+        ))),
+    }
+}
+
 /// Writes the file `path` through `write`, which is given a temporary beside it, renamed to
 /// `path` once written, so that a failed run never leaves a partial file. A directory (or a
 /// name ending in `/`) is refused before anything is written.
@@ -40,19 +73,7 @@ pub fn write_atomic(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), String>,
 ) -> Result<(), SceneError> {
-    let named_dir = path
-        .as_os_str()
-        .to_string_lossy()
-        .ends_with(std::path::MAIN_SEPARATOR);
-    let name = match path.file_name() {
-        Some(name) if !named_dir && !path.is_dir() => name,
-        _ => {
-            return Err(SceneError(format!(
-                "{}: is a directory, not a file to write",
-                path.display()
-            )))
-        }
-    };
+    let name = file_name(path)?;
     let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
     let res = write(&tmp).and_then(|_| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
     if res.is_err() {

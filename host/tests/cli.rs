@@ -547,7 +547,7 @@ fn other_bad_invocations() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("16 or 32 bits"));
     // Output named for another format, bands of no rows, and every output named as a
-    // directory (refused before or after the work): one line each, nothing written.
+    // directory or in a missing one: one line each, nothing written.
     let p = |f: &str| d.join(f).display().to_string();
     let (jpg, plot, baked) = (p("x.jpg"), p("plot.png"), p("x.rs"));
     let out = |ext: &str| {
@@ -556,6 +556,9 @@ fn other_bad_invocations() {
     };
     let (png, rs, json, svg) = (out("png"), out("rs"), out("json"), out("svg"));
     let slash = format!("{}/", p("out"));
+    let missing = |f: &str| p(&format!("no/such/dir/{f}"));
+    let (missing_json, missing_svg) = (missing("x.json"), missing("x.svg"));
+    let (missing_png, missing_rs) = (missing("x.png"), missing("x.rs"));
     let dir = "is a directory";
     let cases = [
         (vec!["render", "-o", &jpg], "name the file .png"),
@@ -579,6 +582,17 @@ fn other_bad_invocations() {
             vec!["bench", "--frames", "1", "--width", "8", "--plot", &svg],
             dir,
         ),
+        // An output in a missing directory, found before the work (a sweep here).
+        (
+            vec!["bench", "--precision", "all", "--json", &missing_json],
+            "no directory",
+        ),
+        (
+            vec!["bench", "--precision", "all", "--plot", &missing_svg],
+            "no directory",
+        ),
+        (vec!["compare", "--diff", &missing_png], "no directory"),
+        (vec!["bake", "-o", &missing_rs], "no directory"),
     ];
     for (args, expect) in cases {
         let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
