@@ -145,18 +145,18 @@ impl LightModel {
         // Cosines clamp to [-1, 1] (Q2.30): it keeps a caller's non-unit normals (I2F14 allows
         // up to 2 per component) from overflowing below. `v` and each `l` are unit vectors (or
         // zero) from `normalize_q15`, as the Phong fragment's normal is (`unit_normal`): their
-        // cosines with each other are not clamped: a unit vector's rounding (a length up to
-        // 1 + 2^-13) takes one at most 2^18 past 1 (2^-12 of it), which the bounds below
-        // allow, and which is within that rounding's own error (the course scene's pixels are
-        // the same; Cortex-M3 Phong 1.1 % fewer instructions, the host's 1.8 %). On 32-bit
-        // targets such a dot product takes 32-bit arithmetic, `dot_small` (its components are
-        // at most 2^15): the same value. A normal not known to be a unit vector is tested for
-        // components of at most 2^15 on ARMv6-M alone, whose 64-bit products take four 16-bit
-        // ones (3 % fewer instructions there; on a Cortex-M3 the test costs more than it saves),
-        // and its cosines are clamped in 32 bits. Elsewhere, on a 32-bit target, the 64-bit dot
-        // product is clamped from its value divided by 4 in 32 bits (`clamp_cosine`): `n` is
-        // an `I2F14` normal in Q1.15 (components below 2^16 in magnitude), so every dot product
-        // here is below 2^33.
+        // cosines with each other are not clamped here (N.L is below, where it scales the
+        // diffuse term): a unit vector's rounding (a length up to 1 + 2^-13) takes one at most
+        // 2^18 past 1 (2^-12 of it), which the bounds below allow, and which is within that
+        // rounding's own error (the course scene's pixels are the same; Cortex-M3 Phong 1.1 %
+        // fewer instructions, the host's 1.8 %). On 32-bit targets such a dot product takes
+        // 32-bit arithmetic, `dot_small` (its components are at most 2^15): the same value. A
+        // normal not known to be a unit vector is tested for components of at most 2^15 on
+        // ARMv6-M alone, whose 64-bit products take four 16-bit ones (3 % fewer instructions
+        // there; on a Cortex-M3 the test costs more than it saves), and its cosines are clamped
+        // in 32 bits. Elsewhere, on a 32-bit target, the 64-bit dot product is clamped from its
+        // value divided by 4 in 32 bits (`clamp_cosine`): `n` is an `I2F14` normal in Q1.15
+        // (components below 2^16 in magnitude), so every dot product here is below 2^33.
         let small = (unit_normal && cfg!(target_pointer_width = "32"))
             || (cfg!(armv6m) && n.iter().all(|c| c.unsigned_abs() <= 1 << 15));
         let cos = |a: [i32; 3], b: [i32; 3], small: bool| {

@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand, ValueEnum};
 use fixshade::compare::{compare, heat_map, ErrorStats};
 use fixshade::load::{default_scene, load_scene, scene_name};
-use fixshade::output::{check_output, save_png, sheet, to_image};
+use fixshade::output::{check_output, save_png, sheet, to_image, write_file};
 use fixshade::{core_image_with_depth, reference_image, DepthBits, SceneDesc, SceneError};
 use fixshade_core::{Components, Culling, Options, Precision, Shading};
 use std::path::PathBuf;
@@ -358,7 +358,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             resize(&mut desc, &size)?;
             warn_if_grid_coarse(&desc, scene.as_ref());
             let text = fixshade::bake::bake(&desc, &scene_name(scene.as_ref()), pv, band)?;
-            fixshade::output::write_file(&output, text.as_bytes())?;
+            write_file(&output, text.as_bytes())?;
             println!(
                 "baked {} to {}",
                 scene_name(scene.as_ref()),
@@ -504,7 +504,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             if let Some(path) = json {
                 let text =
                     serde_json::to_string_pretty(&points).map_err(|e| SceneError(e.to_string()))?;
-                fixshade::output::write_file(&path, text.as_bytes())?;
+                write_file(&path, text.as_bytes())?;
             }
             if let Some(path) = plot {
                 fixshade::bench::plot(&points, &path)?;
