@@ -113,11 +113,8 @@ fn bands_drive_a_draw_target() {
     scene.image = [96, 64];
     let core = fixshade::CoreScene::from_desc(&scene).unwrap();
     let s = core.scene().unwrap();
-    let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
-    let frame = Frame::new(&s, Default::default(), 96, 64, &mut scratch).unwrap();
-    let mut full = vec![Rgb565::new(0, 0, 0); 96 * 64];
-    let mut depth = vec![0u32; 96 * 64];
-    frame.render(&mut full, &mut depth).unwrap();
+    let mut scratch = vec![ProjectedVertex::ZERO; core.positions.len()];
+    let (frame, full, _) = cached_frame(&s, Default::default(), 96, 64, &mut scratch);
     let mut display = Display {
         size: Size::new(96, 64),
         pixels: vec![Rgb565::new(0, 0, 0); 96 * 64],
