@@ -14,7 +14,10 @@ fn stages(c: &mut Criterion) {
     shade(c);
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/scenes/h3.npz");
     let Ok(desc) = fixshade::load::load_scene(&path) else {
-        eprintln!("notice: {} not found; the course scene's benches skipped", path.display());
+        eprintln!(
+            "notice: {} not found; the course scene's benches skipped",
+            path.display()
+        );
         return;
     };
     let scene = CoreScene::from_desc(&desc).unwrap();

@@ -8,7 +8,9 @@ use fixshade_tests::{assert_within_tolerance, opts, SHADERS};
 use std::path::PathBuf;
 
 fn data_scene(name: &str) -> fixshade::SceneDesc {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data").join(name);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../data")
+        .join(name);
     fixshade::load::load_scene(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
@@ -31,7 +33,10 @@ fn the_square_covers_every_pixel_and_is_lit() {
     let scene = data_scene("square.toml");
     let img = core_image(&scene, opts(Shading::Phong, Components::ALL)).unwrap();
     assert_eq!(img.width * img.height, 512 * 512);
-    assert!(img.covered.iter().all(|&c| c), "a pixel of the square is not covered");
+    assert!(
+        img.covered.iter().all(|&c| c),
+        "a pixel of the square is not covered"
+    );
     // Ambient alone would be one flat level: the diffuse and specular terms vary across it.
     let red = img.rgb.iter().map(|p| p[0]);
     let (lo, hi) = (red.clone().min().unwrap(), red.max().unwrap());
