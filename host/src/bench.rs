@@ -7,19 +7,42 @@
 
 use crate::compare::{compare, ErrorStats};
 use crate::convert::{CoreBuffers, CoreScene, DepthBits, DepthBuffer};
+use crate::plain::PlainRenderer;
 use crate::reference::{render_reference, RefImage};
 use crate::scene::{SceneDesc, SceneError};
 use fixshade_core::{Depth, Frame, Options, Rgb888, RgbColor};
 use serde::Serialize;
 use std::time::Instant;
 
+/// The renderer a bench run times.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Renderer {
+    /// The fixed-point core.
+    Core,
+    /// The f32 reference (`crate::reference`), the judge of every error figure.
+    Reference,
+    /// The straightforward f32 z-buffer renderer (`crate::plain`), a speed baseline.
+    Plain,
+}
+
+impl Renderer {
+    /// How a run's line names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Renderer::Core => "fixed-point core",
+            Renderer::Reference => "f32 reference",
+            Renderer::Plain => "plain f32 renderer",
+        }
+    }
+}
+
 /// What one bench run measures.
 #[derive(Clone, Copy, Debug)]
 pub struct BenchConfig {
     /// Shading, components, culling.
     pub options: Options,
-    /// Time the f32 reference instead of the core.
-    pub reference: bool,
+    /// What is timed.
+    pub renderer: Renderer,
     /// Frames to render (at least 1).
     pub frames: usize,
     /// Threads (horizontal bands of one frame); 1 renders on the calling thread.
@@ -117,31 +140,37 @@ pub fn bench(desc: &SceneDesc, cfg: BenchConfig) -> Result<BenchResult, SceneErr
     let mut buf = CoreBuffers::with_depth(&scene, cfg.depth_bits);
     let frames = cfg.frames.max(1);
     let mut times = Vec::with_capacity(frames);
+    // The plain renderer converts the scene and allocates its buffers once, as the core does.
+    let mut plain = (cfg.renderer == Renderer::Plain).then(|| PlainRenderer::new(desc, near));
     let mut last_ref = None;
     for _ in 0..frames {
         let t = Instant::now();
-        if cfg.reference {
-            last_ref = Some(std::hint::black_box(render_reference(
-                desc,
-                cfg.options,
-                near,
-            )));
-        } else {
-            render_frame(&scene, cfg.options, &mut buf, cfg.threads)?;
-            std::hint::black_box(&buf.colors);
+        match (&mut plain, cfg.renderer) {
+            (Some(p), _) => {
+                p.render(cfg.options);
+                std::hint::black_box(p.image());
+            }
+            (None, Renderer::Reference) => {
+                last_ref = Some(std::hint::black_box(render_reference(
+                    desc,
+                    cfg.options,
+                    near,
+                )));
+            }
+            (None, _) => {
+                render_frame(&scene, cfg.options, &mut buf, cfg.threads)?;
+                std::hint::black_box(&buf.colors);
+            }
         }
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
-    let (image, error) = if cfg.reference {
-        let img = last_ref.unwrap_or_else(|| render_reference(desc, cfg.options, near));
-        let e = compare(&img, &img);
-        (img, e)
-    } else {
-        let img = core_to_image(&scene, &buf);
-        let reference = render_reference(desc, cfg.options, near);
-        let e = compare(&img, &reference);
-        (img, e)
+    let reference = last_ref.unwrap_or_else(|| render_reference(desc, cfg.options, near));
+    let image = match (&plain, cfg.renderer) {
+        (Some(p), _) => p.image().clone(),
+        (None, Renderer::Reference) => reference.clone(),
+        (None, _) => core_to_image(&scene, &buf),
     };
+    let error = compare(&image, &reference);
     let object_pixels = image.covered.iter().filter(|&&c| c).count();
     let mut sorted = times.clone();
     sorted.sort_by(f64::total_cmp);
@@ -339,7 +368,7 @@ pub fn growth(
     let mut rows = Vec::new();
     let cfg = BenchConfig {
         options,
-        reference: false,
+        renderer: Renderer::Core,
         frames,
         threads: 1,
         depth_bits: DepthBits::Bits32,

@@ -12,6 +12,7 @@ pub mod compare;
 pub mod convert;
 pub mod load;
 pub mod output;
+pub mod plain;
 pub mod reference;
 pub mod scene;
 
@@ -55,6 +56,15 @@ pub fn core_image_with_depth(
 pub fn reference_image(desc: &SceneDesc, options: Options) -> Result<RefImage, SceneError> {
     let scene = CoreScene::from_desc(desc)?;
     Ok(render_reference(desc, options, scene.near_in_scene_units()))
+}
+
+/// Renders `desc` through the plain f32 renderer (the speed baseline), clipping at the core's
+/// near plane.
+pub fn plain_image(desc: &SceneDesc, options: Options) -> Result<RefImage, SceneError> {
+    let near = CoreScene::from_desc(desc)?.near_in_scene_units();
+    let mut plain = plain::PlainRenderer::new(desc, near);
+    plain.render(options);
+    Ok(plain.image().clone())
 }
 
 /// [`reference_image`] with each pixel's relative depth gap to the next surface (see

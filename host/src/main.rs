@@ -2,6 +2,7 @@
 //! the problem, and exits with code 2.
 
 use clap::{Parser, Subcommand, ValueEnum};
+use fixshade::bench::Renderer;
 use fixshade::compare::{compare, heat_map, ErrorStats};
 use fixshade::load::{default_scene, load_scene, scene_name};
 use fixshade::output::{check_output, save_png, sheet, to_image, write_file};
@@ -102,6 +103,10 @@ enum Command {
         /// Time the f32 reference renderer instead of the core.
         #[arg(long)]
         reference: bool,
+        /// Time the plain f32 renderer (a straightforward z-buffer renderer, the speed
+        /// baseline) instead of the core.
+        #[arg(long, conflicts_with = "reference")]
+        plain: bool,
         /// Render each frame in this many horizontal bands on as many threads.
         #[arg(long, default_value_t = 1)]
         threads: usize,
@@ -379,6 +384,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             light,
             frames,
             reference,
+            plain,
             threads,
             cull,
             json,
@@ -392,6 +398,16 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 return Err(SceneError(
                     "--frames and --threads must be at least 1".into(),
                 ));
+            }
+            let renderer = match (reference, plain) {
+                (true, _) => Renderer::Reference,
+                (_, true) => Renderer::Plain,
+                _ => Renderer::Core,
+            };
+            if renderer != Renderer::Core && threads > 1 {
+                return Err(SceneError(format!(
+                    "--threads {threads}: only the core renders in bands on threads"
+                )));
             }
             if let Some(path) = &plot {
                 check_output(path, Some(("svg", "plots")))?;
@@ -463,7 +479,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                             precision: pv,
                             ..base
                         },
-                        reference,
+                        renderer,
                         frames,
                         threads,
                         depth_bits,
@@ -483,18 +499,14 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 b.finish_and_clear();
             }
             fixshade::bench::mark_pareto(&mut points);
-            let who = if reference {
-                "f32 reference"
-            } else {
-                "fixed-point core"
-            };
+            let who = renderer.name();
             for p in &points {
                 let r = &p.result;
                 println!(
                     "{name} {} {light} precision {} ({who}, {threads} thread{}{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
                     p.shader, p.precision,
                     if threads == 1 { "" } else { "s" },
-                    if depth_bits == DepthBits::Bits16 && !reference { ", 16-bit depth" } else { "" },
+                    if depth_bits == DepthBits::Bits16 && renderer == Renderer::Core { ", 16-bit depth" } else { "" },
                     r.ms_median, r.ms_min, r.ms_max,
                     r.pixels_per_second / 1e6,
                     r.error.mean, r.error.p99, r.error.max, r.error.off16, r.error.object_pixels,

@@ -794,3 +794,35 @@ fn a_scene_beyond_the_grid_warns_and_renders() {
         std::fs::remove_file(&out).unwrap();
     }
 }
+
+/// `bench --plain` times the plain f32 renderer and gives its error against the reference; it
+/// cannot be asked with `--reference`, nor on threads, which only the core's bands use.
+#[test]
+fn bench_times_the_plain_renderer() {
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(["bench", "--frames", "2", "--width", "64", "--height", "64"])
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--plain"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("(plain f32 renderer, 1 thread)"), "{out}");
+    assert!(
+        out.contains("2 frames") && out.contains("error mean"),
+        "{out}"
+    );
+    for bad in [
+        &["--plain", "--reference"][..],
+        &["--plain", "--threads", "2"],
+    ] {
+        let o = run(bad);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let err = String::from_utf8_lossy(&run(&["--reference", "--threads", "2"]).stderr).to_string();
+    assert!(err.contains("only the core renders in bands"), "{err}");
+}
