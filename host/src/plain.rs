@@ -204,11 +204,13 @@ impl PlainRenderer {
                 for k in 0..n {
                     let (a, b) = (&poly[k], &poly[(k + 1) % n]);
                     let (fa, fb) = (self.side(plane, a.cam), self.side(plane, b.cam));
-                    if fa >= 0.0 {
+                    // A convex polygon gains at most one corner a plane; f32 rounding could
+                    // make one that is not quite convex gain more, and those are dropped.
+                    if fa >= 0.0 && m < out.len() {
                         out[m] = *a;
                         m += 1;
                     }
-                    if (fa >= 0.0) != (fb >= 0.0) {
+                    if (fa >= 0.0) != (fb >= 0.0) && m < out.len() {
                         out[m] = a.lerp(b, fa / (fa - fb));
                         m += 1;
                     }

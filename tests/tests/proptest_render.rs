@@ -1,6 +1,7 @@
 //! Random small scenes through the core (overflow checks on), at scales from 1e-30 to 1e30 and
 //! up to 10^6 times their size from the scene's origin: no panic, no overflow, and the image
-//! within a stated tolerance of the f32 reference.
+//! within a stated tolerance of the f32 reference. The plain f32 renderer draws each too, with
+//! no panic.
 //!
 //! Tolerance (random scenes have slivers, near-ties on edges and grazing light, so it is looser
 //! than the course scene's): of the pixels both images draw, at most 2% + 2 are outliers (a
@@ -212,6 +213,9 @@ fn check(scene: &SceneDesc, options: Options) -> Result<(), TestCaseError> {
     let a16 = fixshade::core_image_with_depth(scene, options, fixshade::DepthBits::Bits16)
         .map_err(|e| TestCaseError::fail(e.0))?;
     prop_assert!(a16.covered == a.covered, "16-bit depth covers other pixels");
+    // The plain f32 renderer (the speed baseline) draws every scene without panicking; its
+    // pixels are held to the reference on real scenes only (`plain_f32.rs`).
+    fixshade::plain_image(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
     let (b, gaps) =
         fixshade::reference_image_gaps(scene, options).map_err(|e| TestCaseError::fail(e.0))?;
     let (mut both, mut one) = (0usize, 0usize);
