@@ -1,18 +1,18 @@
-//! A straightforward f32 z-buffer renderer of the rendering contract, for timing only: the
-//! baseline that `fixshade bench --plain` times the core against, as the speed issue's "plain
-//! f32 z-buffer renderer" (its accuracy is checked against the reference in
-//! `tests/tests/plain_f32.rs`; the reference stays the judge of pixels).
+//! A straightforward f32 z-buffer renderer of the rendering contract, for timing: the baseline
+//! that `fixshade bench --plain` times the core against, the speed issue's "straightforward f32
+//! z-buffer renderer of the same contract". Its pixels are checked against the reference in
+//! `tests/tests/plain_f32.rs`; the reference stays the judge of every error figure.
 //!
 //! It is what a careful first version looks like, with none of the reference's safeguards for
 //! extreme scenes and none of the core's work-saving: each frame transforms every vertex once
 //! into camera space (f32, the eye at the origin) and projects it (Gouraud lights it too), then
 //! draws the triangles in mesh order. A triangle that crosses the near plane or a side of the
-//! view (widened by two pixels) is clipped against it; the rest are filled over their pixel box (clamped to the image) with edge
-//! functions stepped by one addition a pixel, the top-left rule, perspective-correct weights
-//! from one division a covered pixel, and an f32 z-buffer. A pixel that passes the depth test
-//! is shaded at once (Phong: the light formula with the interpolated normal and camera-space
-//! point, each vector normalized by one square root). Buffers are allocated once, in
-//! [`PlainRenderer::new`].
+//! view (widened by two pixels) is clipped against it; each triangle is filled over its pixel
+//! box (clamped to the image) with edge functions stepped by one addition a pixel, the top-left
+//! rule, perspective-correct weights from one division a covered pixel, and an f32 z-buffer. A
+//! pixel that passes the depth test is shaded at once (Phong: the light formula with the
+//! interpolated normal and camera-space point, each vector normalized by one square root, and
+//! `powf`). Buffers are allocated once, in [`PlainRenderer::new`].
 
 use crate::reference::RefImage;
 use crate::scene::SceneDesc;
