@@ -133,56 +133,163 @@ fn core_to_image(scene: &CoreScene, buf: &CoreBuffers) -> RefImage {
     }
 }
 
-/// Runs `cfg` on `desc`.
-pub fn bench(desc: &SceneDesc, cfg: BenchConfig) -> Result<BenchResult, SceneError> {
-    let scene = CoreScene::from_desc(desc)?;
-    let near = scene.near_in_scene_units();
-    let mut buf = CoreBuffers::with_depth(&scene, cfg.depth_bits);
-    let frames = cfg.frames.max(1);
-    let mut times = Vec::with_capacity(frames);
-    // The plain renderer converts the scene and allocates its buffers once, as the core does.
-    let mut plain = (cfg.renderer == Renderer::Plain).then(|| PlainRenderer::new(desc, near));
-    let mut last_ref = None;
-    for _ in 0..frames {
+/// One renderer set up to draw frames of one scene: converted and with its buffers allocated
+/// once, as a product would be. (One or two exist in a run: their sizes do not matter.)
+#[allow(clippy::large_enum_variant)]
+enum Runner<'a> {
+    Core {
+        scene: CoreScene,
+        buf: CoreBuffers,
+        threads: usize,
+    },
+    Reference {
+        desc: &'a SceneDesc,
+        near: f64,
+        last: Option<RefImage>,
+    },
+    Plain(PlainRenderer),
+}
+
+impl<'a> Runner<'a> {
+    fn new(desc: &'a SceneDesc, cfg: &BenchConfig, renderer: Renderer) -> Result<Self, SceneError> {
+        let scene = CoreScene::from_desc(desc)?;
+        let near = scene.near_in_scene_units();
+        Ok(match renderer {
+            Renderer::Core => Runner::Core {
+                buf: CoreBuffers::with_depth(&scene, cfg.depth_bits),
+                scene,
+                threads: cfg.threads,
+            },
+            Renderer::Reference => Runner::Reference {
+                desc,
+                near,
+                last: None,
+            },
+            Renderer::Plain => Runner::Plain(PlainRenderer::new(desc, near)),
+        })
+    }
+
+    /// One frame of work, timed (milliseconds).
+    fn frame(&mut self, options: Options) -> Result<f64, SceneError> {
         let t = Instant::now();
-        match (&mut plain, cfg.renderer) {
-            (Some(p), _) => {
-                p.render(cfg.options);
-                std::hint::black_box(p.image());
-            }
-            (None, Renderer::Reference) => {
-                last_ref = Some(std::hint::black_box(render_reference(
-                    desc,
-                    cfg.options,
-                    near,
-                )));
-            }
-            (None, _) => {
-                render_frame(&scene, cfg.options, &mut buf, cfg.threads)?;
+        match self {
+            Runner::Core {
+                scene,
+                buf,
+                threads,
+            } => {
+                render_frame(scene, options, buf, *threads)?;
                 std::hint::black_box(&buf.colors);
             }
+            Runner::Reference { desc, near, last } => {
+                *last = Some(std::hint::black_box(render_reference(desc, options, *near)));
+            }
+            Runner::Plain(p) => {
+                p.render(options);
+                std::hint::black_box(p.image());
+            }
         }
-        times.push(t.elapsed().as_secs_f64() * 1e3);
+        Ok(t.elapsed().as_secs_f64() * 1e3)
     }
-    let reference = last_ref.unwrap_or_else(|| render_reference(desc, cfg.options, near));
-    let image = match (&plain, cfg.renderer) {
-        (Some(p), _) => p.image().clone(),
-        (None, Renderer::Reference) => reference.clone(),
-        (None, _) => core_to_image(&scene, &buf),
-    };
-    let error = compare(&image, &reference);
-    let object_pixels = image.covered.iter().filter(|&&c| c).count();
-    let mut sorted = times.clone();
+
+    /// The last frame drawn, if it is the reference's.
+    fn reference(&self) -> Option<&RefImage> {
+        match self {
+            Runner::Reference { last, .. } => last.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// The figures of `times` and the last frame, against `reference`.
+    fn result(&self, times: &[f64], reference: &RefImage) -> BenchResult {
+        let image = match self {
+            Runner::Core { scene, buf, .. } => core_to_image(scene, buf),
+            Runner::Reference { .. } => reference.clone(),
+            Runner::Plain(p) => p.image().clone(),
+        };
+        let error = compare(&image, reference);
+        let object_pixels = image.covered.iter().filter(|&&c| c).count();
+        let median = median(times);
+        BenchResult {
+            ms_median: median,
+            ms_min: times.iter().copied().fold(f64::INFINITY, f64::min),
+            ms_max: times.iter().copied().fold(0.0, f64::max),
+            frames: times.len(),
+            object_pixels,
+            pixels_per_second: object_pixels as f64 / (median / 1e3),
+            error,
+        }
+    }
+}
+
+/// The middle value of `v` (the upper one of an even count); `v` is not empty.
+fn median(v: &[f64]) -> f64 {
+    let mut sorted = v.to_vec();
     sorted.sort_by(f64::total_cmp);
-    let median = sorted[sorted.len() / 2];
-    Ok(BenchResult {
-        ms_median: median,
-        ms_min: sorted[0],
-        ms_max: sorted[sorted.len() - 1],
-        frames,
-        object_pixels,
-        pixels_per_second: object_pixels as f64 / (median / 1e3),
-        error,
+    sorted[sorted.len() / 2]
+}
+
+/// The reference image of the last frames: `runners`' own when one is the reference, else one
+/// more render, outside the timed frames.
+fn reference_of(desc: &SceneDesc, options: Options, runners: &[&Runner]) -> RefImage {
+    match runners.iter().find_map(|r| r.reference()) {
+        Some(img) => img.clone(),
+        None => {
+            let near = CoreScene::from_desc(desc).map_or(0.0, |s| s.near_in_scene_units());
+            render_reference(desc, options, near)
+        }
+    }
+}
+
+/// Runs `cfg` on `desc`.
+pub fn bench(desc: &SceneDesc, cfg: BenchConfig) -> Result<BenchResult, SceneError> {
+    let mut runner = Runner::new(desc, &cfg, cfg.renderer)?;
+    let times = (0..cfg.frames.max(1))
+        .map(|_| runner.frame(cfg.options))
+        .collect::<Result<Vec<_>, _>>()?;
+    let reference = reference_of(desc, cfg.options, &[&runner]);
+    Ok(runner.result(&times, &reference))
+}
+
+/// Two renderers timed in one run, frame by frame in turn.
+#[derive(Clone, Debug, Serialize)]
+pub struct PairResult {
+    /// The first renderer's figures (`cfg.renderer`).
+    pub first: BenchResult,
+    /// The second's.
+    pub second: BenchResult,
+    /// The median of the frames' time ratios, first to second (each frame of the first over
+    /// the second's frame that follows it).
+    pub ratio_median: f64,
+    /// The smallest of those ratios.
+    pub ratio_min: f64,
+    /// The largest.
+    pub ratio_max: f64,
+}
+
+/// Times `cfg.renderer` and `second` on `desc` in one run, a frame of each in turn, so that
+/// both see the machine in the same state (this machine changes speed from second to second):
+/// the ratio of each pair of frames, with each renderer's own figures.
+pub fn bench_pair(
+    desc: &SceneDesc,
+    cfg: BenchConfig,
+    second: Renderer,
+) -> Result<PairResult, SceneError> {
+    let mut a = Runner::new(desc, &cfg, cfg.renderer)?;
+    let mut b = Runner::new(desc, &cfg, second)?;
+    let (mut ta, mut tb) = (Vec::new(), Vec::new());
+    for _ in 0..cfg.frames.max(1) {
+        ta.push(a.frame(cfg.options)?);
+        tb.push(b.frame(cfg.options)?);
+    }
+    let reference = reference_of(desc, cfg.options, &[&a, &b]);
+    let ratios: Vec<f64> = ta.iter().zip(&tb).map(|(x, y)| x / y).collect();
+    Ok(PairResult {
+        first: a.result(&ta, &reference),
+        second: b.result(&tb, &reference),
+        ratio_median: median(&ratios),
+        ratio_min: ratios.iter().copied().fold(f64::INFINITY, f64::min),
+        ratio_max: ratios.iter().copied().fold(0.0, f64::max),
     })
 }
 

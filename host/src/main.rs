@@ -107,6 +107,10 @@ enum Command {
         /// baseline) instead of the core.
         #[arg(long, conflicts_with = "reference")]
         plain: bool,
+        /// Time the core and this renderer (plain or reference) in one run, a frame of each in
+        /// turn, and print the ratio of their times.
+        #[arg(long, value_name = "plain|reference", conflicts_with_all = ["reference", "plain", "plot", "growth"])]
+        against: Option<String>,
         /// Render each frame in this many horizontal bands on as many threads.
         #[arg(long, default_value_t = 1)]
         threads: usize,
@@ -385,6 +389,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             frames,
             reference,
             plain,
+            against,
             threads,
             cull,
             json,
@@ -407,6 +412,11 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             if renderer != Renderer::Core && threads > 1 {
                 return Err(SceneError(format!(
                     "--threads {threads}: only the core renders in bands on threads"
+                )));
+            }
+            if against.is_some() && threads > 1 {
+                return Err(SceneError(format!(
+                    "--threads {threads} with --against: the two renderers are compared on one thread each"
                 )));
             }
             if let Some(path) = &plot {
@@ -444,6 +454,55 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             // Each configuration sets its own precision (and, in a sweep, shading).
             let base = options(shader, &light, cull, Precision::Default)?;
             let name = scene_name(scene.as_ref());
+            if let Some(other) = against {
+                let second = match other.as_str() {
+                    "plain" => Renderer::Plain,
+                    "reference" => Renderer::Reference,
+                    _ => {
+                        return Err(SceneError(format!(
+                            "--against {other}: expected plain or reference"
+                        )))
+                    }
+                };
+                if precision == "all" {
+                    return Err(SceneError(
+                        "--against times one configuration: name one --precision".into(),
+                    ));
+                }
+                let (pname, pv) = fixshade::bench::precision_named(&precision)?;
+                let cfg = fixshade::bench::BenchConfig {
+                    options: Options {
+                        precision: pv,
+                        ..base
+                    },
+                    renderer: Renderer::Core,
+                    frames,
+                    threads,
+                    depth_bits,
+                };
+                let r = fixshade::bench::bench_pair(&desc, cfg, second)?;
+                let line = |who: Renderer, b: &fixshade::bench::BenchResult| {
+                    format!(
+                        "{:.3} ms/frame median (min {:.3}, max {:.3}), error mean {:.4} p99 {} max {} ({})",
+                        b.ms_median, b.ms_min, b.ms_max, b.error.mean, b.error.p99, b.error.max,
+                        who.name()
+                    )
+                };
+                println!(
+                    "{name} {} {light} precision {pname}, {frames} frames of each in turn:\n  {}\n  {}\n  time ratio {:.3} median (min {:.3}, max {:.3}): the core against the {}",
+                    if shader == ShaderArg::Phong { "phong" } else { "gouraud" },
+                    line(Renderer::Core, &r.first),
+                    line(second, &r.second),
+                    r.ratio_median, r.ratio_min, r.ratio_max,
+                    second.name()
+                );
+                if let Some(path) = json {
+                    let text =
+                        serde_json::to_string_pretty(&r).map_err(|e| SceneError(e.to_string()))?;
+                    write_file(&path, text.as_bytes())?;
+                }
+                return Ok(());
+            }
             let configs: Vec<(&str, Precision, &str, Shading)> = if precision == "all" {
                 fixshade::bench::PRECISIONS
                     .iter()

@@ -826,3 +826,49 @@ fn bench_times_the_plain_renderer() {
     let err = String::from_utf8_lossy(&run(&["--reference", "--threads", "2"]).stderr).to_string();
     assert!(err.contains("only the core renders in bands"), "{err}");
 }
+
+/// `bench --against R` times the core and R in one run, a frame of each in turn, and gives the
+/// ratio, as text and as JSON; a renderer it does not know, a sweep or threads are refused.
+#[test]
+fn bench_against_times_two_renderers_in_turn() {
+    let json = dir("against").join("pair.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args(["bench", "--frames", "3", "--width", "48", "--height", "48"])
+        .args(["--against", "plain", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for part in [
+        "3 frames of each in turn",
+        "(fixed-point core)",
+        "(plain f32 renderer)",
+    ] {
+        assert!(out.contains(part), "'{part}' not in: {out}");
+    }
+    assert!(out.contains("time ratio"), "{out}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let ratio = v["ratio_median"].as_f64().unwrap();
+    let (a, b) = (
+        v["first"]["ms_median"].as_f64().unwrap(),
+        v["second"]["ms_median"].as_f64().unwrap(),
+    );
+    assert!(ratio > 0.0 && a > 0.0 && b > 0.0, "{v}");
+    assert_eq!(v["second"]["frames"].as_u64(), Some(3), "{v}");
+    for bad in [
+        &["--against", "euc"][..],
+        &["--against", "plain", "--precision", "all"],
+        &["--against", "reference", "--threads", "2"],
+        &["--against", "plain", "--reference"],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(["bench", "--frames", "1", "--width", "16"])
+            .args(bad)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
