@@ -281,21 +281,18 @@ impl PlainRenderer {
         let inv_area = 1.0 / (area * sign);
         let inv_z = c.map(|c| 1.0 / c.cam[2]);
         let (w, h) = (self.image.width, self.image.height);
-        let lo = |k: usize, n: usize| {
-            s.iter()
-                .map(|p| p[k])
-                .fold(f32::INFINITY, f32::min)
-                .floor()
-                .clamp(0.0, n as f32) as usize
+        // The pixel box: from the floor of the smallest coordinate to the ceiling of the
+        // largest, clamped to the image (`n` pixels on axis `k`).
+        let span = |k: usize, n: usize| {
+            let (min, max) = s
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p[k]), b.max(p[k]))
+                });
+            let clamp = |v: f32| v.clamp(0.0, n as f32) as usize;
+            (clamp(min.floor()), clamp(max.ceil()))
         };
-        let hi = |k: usize, n: usize| {
-            s.iter()
-                .map(|p| p[k])
-                .fold(f32::NEG_INFINITY, f32::max)
-                .ceil()
-                .clamp(0.0, n as f32) as usize
-        };
-        let (x0, x1, y0, y1) = (lo(0, w), hi(0, w), lo(1, h), hi(1, h));
+        let ((x0, x1), (y0, y1)) = (span(0, w), span(1, h));
         for y in y0..y1 {
             let (px, py) = (x0 as f32 + 0.5, y as f32 + 0.5);
             let mut e = edges.map(|(ex, ey, a, _)| ex * (py - a[1]) - ey * (px - a[0]));
