@@ -151,15 +151,22 @@ enum Runner<'a> {
 }
 
 impl<'a> Runner<'a> {
-    fn new(desc: &'a SceneDesc, cfg: &BenchConfig, renderer: Renderer) -> Result<Self, SceneError> {
-        let scene = CoreScene::from_desc(desc)?;
-        let near = scene.near_in_scene_units();
+    /// `renderer` on `desc`, clipped at `near` (scene units: the core's near plane).
+    fn new(
+        desc: &'a SceneDesc,
+        cfg: &BenchConfig,
+        renderer: Renderer,
+        near: f64,
+    ) -> Result<Self, SceneError> {
         Ok(match renderer {
-            Renderer::Core => Runner::Core {
-                buf: CoreBuffers::with_depth(&scene, cfg.depth_bits),
-                scene,
-                threads: cfg.threads,
-            },
+            Renderer::Core => {
+                let scene = CoreScene::from_desc(desc)?;
+                Runner::Core {
+                    buf: CoreBuffers::with_depth(&scene, cfg.depth_bits),
+                    scene,
+                    threads: cfg.threads,
+                }
+            }
             Renderer::Reference => Runner::Reference {
                 desc,
                 near,
@@ -231,23 +238,26 @@ fn median(v: &[f64]) -> f64 {
 
 /// The reference image of the last frames: `runners`' own when one is the reference, else one
 /// more render, outside the timed frames.
-fn reference_of(desc: &SceneDesc, options: Options, runners: &[&Runner]) -> RefImage {
+fn reference_of(desc: &SceneDesc, options: Options, near: f64, runners: &[&Runner]) -> RefImage {
     match runners.iter().find_map(|r| r.reference()) {
         Some(img) => img.clone(),
-        None => {
-            let near = CoreScene::from_desc(desc).map_or(0.0, |s| s.near_in_scene_units());
-            render_reference(desc, options, near)
-        }
+        None => render_reference(desc, options, near),
     }
+}
+
+/// The core's near plane in scene units, where every renderer clips.
+fn near_plane(desc: &SceneDesc) -> Result<f64, SceneError> {
+    Ok(CoreScene::from_desc(desc)?.near_in_scene_units())
 }
 
 /// Runs `cfg` on `desc`.
 pub fn bench(desc: &SceneDesc, cfg: BenchConfig) -> Result<BenchResult, SceneError> {
-    let mut runner = Runner::new(desc, &cfg, cfg.renderer)?;
+    let near = near_plane(desc)?;
+    let mut runner = Runner::new(desc, &cfg, cfg.renderer, near)?;
     let times = (0..cfg.frames.max(1))
         .map(|_| runner.frame(cfg.options))
         .collect::<Result<Vec<_>, _>>()?;
-    let reference = reference_of(desc, cfg.options, &[&runner]);
+    let reference = reference_of(desc, cfg.options, near, &[&runner]);
     Ok(runner.result(&times, &reference))
 }
 
@@ -275,14 +285,15 @@ pub fn bench_pair(
     cfg: BenchConfig,
     second: Renderer,
 ) -> Result<PairResult, SceneError> {
-    let mut a = Runner::new(desc, &cfg, cfg.renderer)?;
-    let mut b = Runner::new(desc, &cfg, second)?;
+    let near = near_plane(desc)?;
+    let mut a = Runner::new(desc, &cfg, cfg.renderer, near)?;
+    let mut b = Runner::new(desc, &cfg, second, near)?;
     let (mut ta, mut tb) = (Vec::new(), Vec::new());
     for _ in 0..cfg.frames.max(1) {
         ta.push(a.frame(cfg.options)?);
         tb.push(b.frame(cfg.options)?);
     }
-    let reference = reference_of(desc, cfg.options, &[&a, &b]);
+    let reference = reference_of(desc, cfg.options, near, &[&a, &b]);
     let ratios: Vec<f64> = ta.iter().zip(&tb).map(|(x, y)| x / y).collect();
     Ok(PairResult {
         first: a.result(&ta, &reference),
