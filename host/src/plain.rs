@@ -62,6 +62,8 @@ pub struct PlainRenderer {
     /// Pixels per unit of `x/z` and `y/z`, and the image's centre.
     scale: [f32; 2],
     centre: [f32; 2],
+    /// The view's half-width and half-height in `x/z` and `y/z`, two pixels beyond the image.
+    half: [f32; 2],
     near: f32,
     ambient: V3,
     kd: f32,
@@ -121,6 +123,11 @@ impl PlainRenderer {
             axes: scene.camera_axes().unwrap_or_default().map(f3),
             scale: [focal * w as f64 / sw, focal * h as f64 / sh].map(|v| v as f32),
             centre: [w as f32 / 2.0, h as f32 / 2.0],
+            half: [
+                (w as f64 / 2.0 + 2.0) * sw / (focal * w as f64),
+                (h as f64 / 2.0 + 2.0) * sh / (focal * h as f64),
+            ]
+            .map(|v| v as f32),
             near: near as f32,
             ambient: f3(scene.ambient).map(|c| c * scene.ka as f32),
             kd: scene.kd as f32,
@@ -229,7 +236,7 @@ impl PlainRenderer {
     /// the near plane (0) and the left, right, bottom and top sides (1 to 4). Clipping to the
     /// sides keeps screen positions within f32's reach of the pixels.
     fn side(&self, plane: usize, cam: V3) -> f32 {
-        let [mx, my] = [0, 1].map(|k| (self.centre[k] + 2.0) / self.scale[k]);
+        let [mx, my] = self.half;
         match plane {
             0 => cam[2] - self.near,
             1 => mx * cam[2] + cam[0],
