@@ -7,6 +7,7 @@
 
 use crate::compare::{compare, ErrorStats};
 use crate::convert::{CoreBuffers, CoreScene, DepthBits, DepthBuffer};
+use crate::near_plane;
 use crate::plain::PlainRenderer;
 use crate::reference::{render_reference, RefImage};
 use crate::scene::{SceneDesc, SceneError};
@@ -243,11 +244,6 @@ fn reference_of(desc: &SceneDesc, options: Options, near: f64, runners: &[&Runne
         Some(img) => img.clone(),
         None => render_reference(desc, options, near),
     }
-}
-
-/// The core's near plane in scene units, where every renderer clips.
-fn near_plane(desc: &SceneDesc) -> Result<f64, SceneError> {
-    Ok(CoreScene::from_desc(desc)?.near_in_scene_units())
 }
 
 /// Runs `cfg` on `desc`.

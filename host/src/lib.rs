@@ -52,17 +52,20 @@ pub fn core_image_with_depth(
     })
 }
 
+/// The core's near plane for `desc`, in scene units: where the f32 renderers clip too.
+pub fn near_plane(desc: &SceneDesc) -> Result<f64, SceneError> {
+    Ok(CoreScene::from_desc(desc)?.near_in_scene_units())
+}
+
 /// Renders `desc` through the f32 reference, clipping at the core's near plane.
 pub fn reference_image(desc: &SceneDesc, options: Options) -> Result<RefImage, SceneError> {
-    let scene = CoreScene::from_desc(desc)?;
-    Ok(render_reference(desc, options, scene.near_in_scene_units()))
+    Ok(render_reference(desc, options, near_plane(desc)?))
 }
 
 /// Renders `desc` through the plain f32 renderer (the speed baseline), clipping at the core's
 /// near plane.
 pub fn plain_image(desc: &SceneDesc, options: Options) -> Result<RefImage, SceneError> {
-    let near = CoreScene::from_desc(desc)?.near_in_scene_units();
-    let mut plain = plain::PlainRenderer::new(desc, near);
+    let mut plain = plain::PlainRenderer::new(desc, near_plane(desc)?);
     plain.render(options);
     Ok(plain.image().clone())
 }
@@ -73,10 +76,9 @@ pub fn reference_image_gaps(
     desc: &SceneDesc,
     options: Options,
 ) -> Result<(RefImage, Vec<f32>), SceneError> {
-    let scene = CoreScene::from_desc(desc)?;
     Ok(reference::render_reference_gaps(
         desc,
         options,
-        scene.near_in_scene_units(),
+        near_plane(desc)?,
     ))
 }

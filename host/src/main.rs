@@ -28,6 +28,15 @@ enum ShaderArg {
     Gouraud,
 }
 
+/// The renderer `bench --against` times the core with.
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum AgainstArg {
+    /// The plain f32 renderer.
+    Plain,
+    /// The f32 reference.
+    Reference,
+}
+
 #[derive(clap::Args)]
 struct RenderOpts {
     /// Scene file (.npz, .obj or .toml); the built-in scene when omitted.
@@ -109,8 +118,8 @@ enum Command {
         plain: bool,
         /// Time the core and this renderer (plain or reference) in one run, a frame of each in
         /// turn, and print the ratio of their times.
-        #[arg(long, value_name = "plain|reference", conflicts_with_all = ["reference", "plain", "plot", "growth"])]
-        against: Option<String>,
+        #[arg(long, value_enum, conflicts_with_all = ["reference", "plain", "plot", "growth"])]
+        against: Option<AgainstArg>,
         /// Render each frame in this many horizontal bands on as many threads.
         #[arg(long, default_value_t = 1)]
         threads: usize,
@@ -455,14 +464,9 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             let base = options(shader, &light, cull, Precision::Default)?;
             let name = scene_name(scene.as_ref());
             if let Some(other) = against {
-                let second = match other.as_str() {
-                    "plain" => Renderer::Plain,
-                    "reference" => Renderer::Reference,
-                    _ => {
-                        return Err(SceneError(format!(
-                            "--against {other}: expected plain or reference"
-                        )))
-                    }
+                let second = match other {
+                    AgainstArg::Plain => Renderer::Plain,
+                    AgainstArg::Reference => Renderer::Reference,
                 };
                 if precision == "all" {
                     return Err(SceneError(

@@ -91,30 +91,8 @@ impl PlainRenderer {
             .iter()
             .map(|t| t.map(|i| i as usize))
             .collect();
-        // Rule 6: the normalized sum of each vertex's face normals.
-        let mut normals = vec![[0.0f32; 3]; positions.len()];
-        for t in &triangles {
-            let [a, b, c] = t.map(|i| positions[i]);
-            let (e1, e2) = (
-                [0, 1, 2].map(|k| b[k] - a[k]),
-                [0, 1, 2].map(|k| c[k] - a[k]),
-            );
-            let face = [
-                e1[1] * e2[2] - e1[2] * e2[1],
-                e1[2] * e2[0] - e1[0] * e2[2],
-                e1[0] * e2[1] - e1[1] * e2[0],
-            ];
-            if dot(face, face) > 0.0 {
-                let face = unit(face);
-                for &i in t {
-                    normals[i] = [0, 1, 2].map(|k| normals[i][k] + face[k]);
-                }
-            }
-        }
-        let normals = normals
-            .into_iter()
-            .map(|s| if dot(s, s) > 0.0 { unit(s) } else { s })
-            .collect();
+        // Rule 6 in f32, as the reference finds them (set-up work, outside a frame).
+        let normals = crate::reference::vertex_normals(&positions, &scene.triangles);
         let [w, h] = scene.image;
         let (focal, [sw, sh]) = (scene.focal, scene.sensor);
         PlainRenderer {
@@ -285,8 +263,9 @@ impl PlainRenderer {
             let owns = (ey == 0.0 && ex > 0.0) || ey < 0.0;
             (ex, ey, a, owns)
         });
+        // A corner's weight at a pixel is its edge function times 1 / (area z_k).
         let inv_area = 1.0 / (area * sign);
-        let inv_z = c.map(|c| 1.0 / c.cam[2]);
+        let scale = c.map(|c| inv_area / c.cam[2]);
         let (w, h) = (self.image.width, self.image.height);
         // The pixel box: from the floor of the smallest coordinate to the ceiling of the
         // largest, clamped to the image (`n` pixels on axis `k`).
@@ -307,15 +286,16 @@ impl PlainRenderer {
             for x in x0..x1 {
                 let inside = (0..3).all(|k| e[k] > 0.0 || (e[k] == 0.0 && edges[k].3));
                 if inside {
-                    let wz = [0, 1, 2].map(|k| e[k] * inv_area * inv_z[k]);
+                    let wz = [0, 1, 2].map(|k| e[k] * scale[k]);
                     let z = 1.0 / (wz[0] + wz[1] + wz[2]);
                     let slot = y * w + x;
                     if z < self.zbuf[slot] {
                         self.zbuf[slot] = z;
+                        // The perspective-correct weights, summing to 1.
+                        let wk = wz.map(|w| w * z);
                         let mix = |f: fn(&Corner) -> V3| {
                             let v = [f(&c[0]), f(&c[1]), f(&c[2])];
-                            [0, 1, 2]
-                                .map(|i| (wz[0] * v[0][i] + wz[1] * v[1][i] + wz[2] * v[2][i]) * z)
+                            [0, 1, 2].map(|i| wk[0] * v[0][i] + wk[1] * v[1][i] + wk[2] * v[2][i])
                         };
                         let color = mix(|c| c.color);
                         let i = if gouraud {
