@@ -333,6 +333,20 @@ impl Rays {
         ]
     }
 
+    /// The ray through screen point `p` (Q.12 pixels, within the guard band): `step` is at
+    /// most 2^32 and `p` less half a pixel below 2^27 in magnitude, so each product is below
+    /// 2^59. At a pixel centre it is [`Rays::at`]'s ray.
+    #[cfg(feature = "facet")]
+    #[inline]
+    pub(crate) fn at_subpixel(&self, p: [i32; 2]) -> [i64; 2] {
+        let half = 1i64 << (SUBPIXEL_BITS - 1);
+        let along = |step: i64, x: i32| (step * (x as i64 - half) + half) >> SUBPIXEL_BITS;
+        [
+            self.origin[0] + along(self.step[0], p[0]),
+            self.origin[1] - along(self.step[1], p[1]),
+        ]
+    }
+
     /// The change of the ray's x component from one pixel to the next.
     #[inline]
     pub(crate) fn step_x(&self) -> i64 {

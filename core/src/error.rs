@@ -90,6 +90,12 @@ pub enum Error {
         /// The shading asked for.
         shading: crate::Shading,
     },
+    /// The precision asked for is not built into this core (its cargo feature is off; see
+    /// [`Precision::is_built`](crate::Precision::is_built)).
+    PrecisionLeftOut {
+        /// The precision asked for.
+        precision: crate::Precision,
+    },
 }
 
 /// Names a buffer in [`Error::BufferSize`].
@@ -188,6 +194,10 @@ impl fmt::Display for Error {
             Error::ShadingLeftOut { shading } => write!(
                 f,
                 "{shading:?} shading is not built into this core (enable its cargo feature)"
+            ),
+            Error::PrecisionLeftOut { precision } => write!(
+                f,
+                "the {precision:?} precision is not built into this core (enable its cargo feature)"
             ),
         }
     }

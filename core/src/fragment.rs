@@ -109,76 +109,197 @@ pub(crate) fn gouraud(acc: &Acc<4>, scale: Scale) -> [u8; 3] {
 /// huge next to its distance from the eye or a light.
 ///
 /// At the default precision the direction to the eye is found at the pixel; at the fast ones
-/// it is `span_view`, found once for the span (see [`span_view`]). Always inlined, as
-/// `Phong::shade` is.
+/// it is `span_view`, found once for the span (see [`span_view`]). With `FACET` (the facet
+/// precision, a copy of the span loop of its own), a triangle whose corners see the light and
+/// the eye within a small angle takes one direction to each, `facet`, for all its pixels (see
+/// `FacetDirections`). Always inlined, as `Phong::shade` is.
 #[inline(always)]
-pub(crate) fn phong(
+pub(crate) fn phong<const FACET: bool>(
     acc: &Acc<7>,
     ray: [i64; 2],
     span_view: &core::cell::Cell<[i32; 3]>,
+    #[cfg(feature = "facet")] facet: &core::cell::Cell<Option<[[i32; 3]; 2]>>,
     scale: Scale,
     model: &LightModel,
     precision: Precision,
 ) -> [u8; 3] {
-    // The reciprocal root interpolated at the default precision, the nearest piece's otherwise.
-    let interpolated = precision == Precision::Default;
+    // The reciprocal root interpolated at the default and facet precisions, the nearest piece's
+    // at the fast ones.
+    let interpolated = !precision.is_fast();
     let unit = |v: [i32; 3]| normalize_q15_steps(v, interpolated).unwrap_or([0; 3]);
     let unit_wide = |v: [i64; 3]| normalize_q15_wide(v, interpolated).unwrap_or([0; 3]);
     let n = unit([acc.values[1], acc.values[2], acc.values[3]]);
     let color = attributes::<7, 3, false>(acc, [4, 5, 6], scale).map(|c| c.min(u16::MAX as u32));
-    let exp = scale.depth_exp;
-    const ONE: i64 = 1 << RAY_FRACTION;
+    #[cfg(feature = "facet")]
+    if let (true, Some([l, v])) = (FACET, facet.get()) {
+        // The triangle's directions (see `FacetDirections`).
+        return model.intensity_with(n, true, v, color, |_| l).map(to_u8);
+    }
     // Only the specular term needs the direction to the eye.
     let v = if !model.has_specular() {
         [0; 3]
     } else if interpolated {
-        unit_wide([-ray[0], -ray[1], -ONE])
+        unit_wide(view_vector(ray))
     } else {
         span_view.get()
     };
     // d = 2^30 2^exp / z, at most 2^30 (plus rounding) and positive at a drawn pixel: below
     // 2^31 (the planes' error bound), so it fits i32.
     let d = ((acc.depth >> PLANE_FRACTION) as i32).max(1);
-    let to_light = |light: &crate::light::FrameLight| {
-        // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61. sh is in
-        // [-62, 30]: cam_exp is in [-30, 32] (`Camera::light_in_camera`: a light at least a grid
-        // unit from the eye has a rotated component of at least 2^29, so a bit length of at
-        // least 30, and every one is below 2^92; a light at the eye has 0) and exp in [0, 30]
-        // (the nearest corner's z is below 2^31), so every shift below is under 64.
-        let sh = light.cam_exp - 2 - exp as i32;
-        let ld = || light.cam.map(|c| mul_wide(c, d));
-        let to_light = if sh >= 0 {
-            let ld = ld();
-            // The light term dominates: scale the ray down instead (|.| < 2^61).
-            let s = sh as u32;
-            [
-                ld[0] - shr_i64(ray[0], s),
-                ld[1] - shr_i64(ray[1], s),
-                ld[2] - shr_i64(ONE, s),
-            ]
-        } else if sh <= -31 && cfg!(target_pointer_width = "32") {
-            // floor(cam d / 2^s) for s = -sh >= 31 (every pixel of the course scene: s = 31)
-            // from the product's high word, with no 64-bit shift (|cam| < 2^30): on 32-bit
-            // targets, where a 64-bit shift by a variable amount is a dozen instructions.
-            let s = (-sh) as u32;
-            let high = |c: i32| mul_shr_high(c, d, s);
-            [
-                high(light.cam[0]) - ray[0],
-                high(light.cam[1]) - ray[1],
-                high(light.cam[2]) - ONE,
-            ]
-        } else {
-            // s in 1..=62: below 31 on 32-bit targets (one shift instruction on 64-bit ones).
-            let (ld, s) = (ld(), (-sh) as u32);
-            [
-                shr_i64(ld[0], s) - ray[0],
-                shr_i64(ld[1], s) - ray[1],
-                shr_i64(ld[2], s) - ONE,
-            ]
-        };
-        unit_wide(to_light)
-    };
+    let exp = scale.depth_exp;
+    let to_light = |light: &crate::light::FrameLight| unit_wide(light_vector(light, d, exp, ray));
     model.intensity_with(n, true, v, color, to_light).map(to_u8)
+}
+
+/// The direction to the eye from the point on view ray `(X, Y)` (Q.28): `-(X, Y, 1)`.
+#[inline(always)]
+pub(crate) fn view_vector(ray: [i64; 2]) -> [i64; 3] {
+    [-ray[0], -ray[1], -(1 << RAY_FRACTION)]
+}
+
+/// The direction to `light` from the point on view ray `(X, Y)` (Q.28, below 2^48 in
+/// magnitude) whose depth plane value is `d` (`2^30 2^exp / z`, in [1, 2^31), `exp` in
+/// [0, 30]), divided by `z > 0`: `light / z - (X, Y, 1)`, components below 2^62.
+#[inline(always)]
+pub(crate) fn light_vector(
+    light: &crate::light::FrameLight,
+    d: i32,
+    exp: u32,
+    ray: [i64; 2],
+) -> [i64; 3] {
+    const ONE: i64 = 1 << RAY_FRACTION;
+    // light / z in Q.28 is cam d 2^(cam_exp - 2 - exp); cam d is below 2^61. sh is in
+    // [-62, 30]: cam_exp is in [-30, 32] (`Camera::light_in_camera`: a light at least a grid
+    // unit from the eye has a rotated component of at least 2^29, so a bit length of at
+    // least 30, and every one is below 2^92; a light at the eye has 0) and exp in [0, 30]
+    // (the nearest corner's z is below 2^31), so every shift below is under 64.
+    let sh = light.cam_exp - 2 - exp as i32;
+    let ld = || light.cam.map(|c| mul_wide(c, d));
+    if sh >= 0 {
+        let ld = ld();
+        // The light term dominates: scale the ray down instead (|.| < 2^61).
+        let s = sh as u32;
+        [
+            ld[0] - shr_i64(ray[0], s),
+            ld[1] - shr_i64(ray[1], s),
+            ld[2] - shr_i64(ONE, s),
+        ]
+    } else if sh <= -31 && cfg!(target_pointer_width = "32") {
+        // floor(cam d / 2^s) for s = -sh >= 31 (every pixel of the course scene: s = 31)
+        // from the product's high word, with no 64-bit shift (|cam| < 2^30): on 32-bit
+        // targets, where a 64-bit shift by a variable amount is a dozen instructions.
+        let s = (-sh) as u32;
+        let high = |c: i32| mul_shr_high(c, d, s);
+        [
+            high(light.cam[0]) - ray[0],
+            high(light.cam[1]) - ray[1],
+            high(light.cam[2]) - ONE,
+        ]
+    } else {
+        // s in 1..=62: below 31 on 32-bit targets (one shift instruction on 64-bit ones).
+        let (ld, s) = (ld(), (-sh) as u32);
+        [
+            shr_i64(ld[0], s) - ray[0],
+            shr_i64(ld[1], s) - ray[1],
+            shr_i64(ld[2], s) - ONE,
+        ]
+    }
+}
+
+/// Phong's directions once a triangle, at the facet precision (see [`crate::Precision::Facet`]).
+#[cfg(feature = "facet")]
+pub(crate) struct FacetDirections<'c> {
+    light: crate::light::FrameLight,
+    rays: crate::camera::Rays,
+    /// The least cosine (Q2.30) between two corners' directions for a triangle to take one of
+    /// each: `1 - 2^-13 / m^2`, `m` the least power of two at least the specular exponent (1
+    /// without specular light), so corners within an angle of about `2^-6 / m` (0.9 degrees for
+    /// `m = 1`); from `m = 2^9`, only corners whose unit vectors agree to their rounding.
+    least_cosine: i64,
+    /// Where a triangle's directions go for its pixels (the fragment's), or `None` for a
+    /// triangle whose pixels find them.
+    cell: &'c core::cell::Cell<Option<[[i32; 3]; 2]>>,
+}
+
+#[cfg(feature = "facet")]
+impl<'c> FacetDirections<'c> {
+    /// At the facet precision with exactly one light, the directions of `model`'s light and of
+    /// the eye for an image of view rays `rays`, kept in `cell`; else `None`.
+    pub(crate) fn new(
+        model: &LightModel,
+        precision: Precision,
+        rays: crate::camera::Rays,
+        cell: &'c core::cell::Cell<Option<[[i32; 3]; 2]>>,
+    ) -> Option<FacetDirections<'c>> {
+        let [light] = model.lights.as_slice() else {
+            return None;
+        };
+        if precision != Precision::Facet {
+            return None;
+        }
+        let n = if model.has_specular() {
+            model.exponent_ceil().max(1)
+        } else {
+            1
+        };
+        // log2(m): 0 for n = 1, else the bit length of n - 1 (at most 32).
+        let log_m = 32 - crate::fixmath::leading_zeros_u32(n - 1);
+        Some(FacetDirections {
+            light: *light,
+            rays,
+            least_cosine: (1 << 30) - ((1i64 << 17) >> (2 * log_m).min(18)),
+            cell,
+        })
+    }
+
+    /// The unit directions to the light and to the eye at corner `c`, from its screen position
+    /// and reciprocal depth as a pixel there finds them (zero where the light is at the corner).
+    /// Out of line: one copy serves the three corners.
+    #[inline(never)]
+    fn corner(&self, c: &crate::vertex::Corner) -> [[i32; 3]; 2] {
+        let unit = |v| normalize_q15_wide(v, true).unwrap_or([0; 3]);
+        let ray = self.rays.at_subpixel(c.screen);
+        // inv_z = 2^(30 + z_exp) / z, in (2^29, 2^30], with z_exp at most 30: a depth plane
+        // value at the corner on its own scale.
+        let d = c.inv_z as i32;
+        [
+            unit(light_vector(&self.light, d, c.z_exp as u32, ray)),
+            unit(view_vector(ray)),
+        ]
+    }
+
+    /// Whether the triangle about to be filled, of unclipped corners `pv` (`None` for a clipped
+    /// one), takes one direction to the light and one to the eye for all its pixels, into the
+    /// cell: where every two corners' cosines are at least the least cosine, the mean of the
+    /// corners' (each component within a unit of 2^-15 of it); else `None`. Every pixel's own
+    /// direction lies within about the corners' widest angle of the mean, so a cosine is off by
+    /// about as much, and the specular term `(R.V)^n`, whose slope is at most `n`, by at most
+    /// about `2^-6` of full light. Out of line: the triangle walk stays small.
+    #[inline(never)]
+    pub(crate) fn triangle(&self, pv: Option<&[&crate::vertex::Corner; 3]>) {
+        self.cell.set(pv.and_then(|pv| self.mean(pv)));
+    }
+
+    /// The corners' mean directions where every two lie within the least cosine.
+    fn mean(&self, pv: &[&crate::vertex::Corner; 3]) -> Option<[[i32; 3]; 2]> {
+        let dirs = pv.map(|c| self.corner(c));
+        for m in 0..2 {
+            for (a, b) in [(0, 1), (1, 2), (2, 0)] {
+                if crate::light::dot(dirs[a][m], dirs[b][m]) < self.least_cosine {
+                    return None;
+                }
+            }
+        }
+        // Each component at most 2^15 in magnitude: the sum at most 3 2^15, and its product
+        // with 10923 (2^15 / 3 to within 3.1e-5 of it) below 2^30.
+        let mean = |m: usize| {
+            [0, 1, 2].map(|c| {
+                let sum = dirs[0][m][c] + dirs[1][m][c] + dirs[2][m][c];
+                (sum * 10923 + (1 << 14)) >> 15
+            })
+        };
+        Some([mean(0), mean(1)])
+    }
 }
 
 /// The unit direction to the eye at a span's first pixel, for the fast precisions: its view
@@ -187,13 +308,144 @@ pub(crate) fn phong(
 /// default precision.
 #[inline(never)]
 pub(crate) fn span_view(ray: [i64; 2]) -> [i32; 3] {
-    normalize_q15_wide([-ray[0], -ray[1], -(1 << RAY_FRACTION)], false).unwrap_or([0; 3])
+    normalize_q15_wide(view_vector(ray), false).unwrap_or([0; 3])
 }
 
 #[cfg(test)]
 mod tests {
     extern crate std;
     use super::*;
+
+    /// The facet precision's least cosine for each specular exponent, and no directions for
+    /// another precision or for other than one light.
+    #[cfg(feature = "facet")]
+    #[test]
+    fn facet_least_cosine_follows_the_exponent() {
+        let (model, rays, _, _) = facet_setup(1.0);
+        let cell = core::cell::Cell::new(None);
+        let least = |n: f32| {
+            let (model, ..) = facet_setup(n);
+            FacetDirections::new(&model, Precision::Facet, rays, &cell)
+                .unwrap()
+                .least_cosine
+        };
+        let one = 1i64 << 30;
+        assert_eq!(least(1.0), one - (1 << 17));
+        assert_eq!(least(0.5), one - (1 << 17)); // rounded up to 1
+        assert_eq!(least(2.0), one - (1 << 15));
+        assert_eq!(least(2.5), one - (1 << 13)); // rounded up to 3: m = 4
+        assert_eq!(least(4.0), one - (1 << 13));
+        assert_eq!(least(256.0), one - 2);
+        assert_eq!(least(257.0), one);
+        assert_eq!(least(65535.0), one);
+        for precision in [Precision::Default, Precision::Fast, Precision::Affine] {
+            assert!(FacetDirections::new(&model, precision, rays, &cell).is_none());
+        }
+        let lights = [crate::scene::Light {
+            position: [0, 500, 0],
+            intensity: [fixed::types::U16F16::ONE; 3],
+        }; 2];
+        let two = LightModel::new(
+            &model_material(1.0),
+            &lights,
+            crate::scene::Components::ALL,
+            &facet_camera(),
+        );
+        assert!(FacetDirections::new(&two, Precision::Facet, rays, &cell).is_none());
+    }
+
+    /// A small triangle takes the mean of its corners' directions, each component within two
+    /// units of 2^-15 of the mean of the exact (f64) unit directions; a large one, or a clipped
+    /// one, takes none (its pixels find theirs).
+    #[cfg(feature = "facet")]
+    #[test]
+    fn facet_directions_are_the_corners_mean() {
+        let (model, rays, camera, projection) = facet_setup(1.0);
+        let cell = core::cell::Cell::new(Some([[7; 3]; 2]));
+        let facet = FacetDirections::new(&model, Precision::Facet, rays, &cell).unwrap();
+        let corners =
+            |p: [[i32; 3]; 3]| p.map(|p| crate::vertex::project_vertex(&camera, &projection, p));
+        // Camera axes: x, y, and 1000 - z (the eye at z = 1000 looking down -z).
+        let unit = |v: [f64; 3]| {
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            v.map(|c| c / l)
+        };
+        for (p, small) in [
+            ([[0, 0, 0], [3, 0, 0], [0, 3, 0]], true),
+            ([[-40, 30, 10], [-37, 31, 10], [-39, 33, 12]], true),
+            ([[0, 0, 0], [400, 0, 0], [0, 400, 0]], false),
+            ([[0, 0, 0], [30, 0, 0], [0, 0, 300]], false),
+        ] {
+            let c = corners(p);
+            facet.triangle(Some(&[&c[0], &c[1], &c[2]]));
+            let got = cell.get();
+            assert_eq!(got.is_some(), small, "{p:?}");
+            let Some([l, v]) = got else { continue };
+            let exact = |k: usize| {
+                let q = p[k].map(|c| c as f64);
+                let l = unit([0.0 - q[0], 500.0 - q[1], -(0.0 - q[2])]);
+                let v = unit([-q[0], -q[1], -(1000.0 - q[2])]);
+                [l, v]
+            };
+            for (m, got) in [l, v].iter().enumerate() {
+                for c in 0..3 {
+                    let want = (0..3).map(|k| exact(k)[m][c]).sum::<f64>() / 3.0;
+                    let err = (got[c] as f64 / 32768.0 - want).abs() * 32768.0;
+                    assert!(err <= 2.0, "{p:?} {m} {c}: {got:?} against {want}");
+                }
+            }
+        }
+        facet.triangle(None);
+        assert_eq!(cell.get(), None);
+    }
+
+    #[cfg(feature = "facet")]
+    fn model_material(n: f32) -> crate::scene::Material {
+        use fixed::types::U16F16;
+        crate::scene::Material {
+            ka: U16F16::from_num(0.1),
+            kd: U16F16::from_num(0.8),
+            ks: U16F16::ONE,
+            n: U16F16::from_num(n),
+            ambient: [U16F16::from_num(0.2); 3],
+        }
+    }
+
+    #[cfg(feature = "facet")]
+    fn facet_camera() -> crate::camera::Camera {
+        crate::camera::Camera::look_at([0, 0, 1000], [0, 0, 0], [0, 1, 0], 1).unwrap()
+    }
+
+    /// One light at (0, 500, 0), specular exponent `n`, the eye at (0, 0, 1000), a 64 x 64 image.
+    #[cfg(feature = "facet")]
+    fn facet_setup(
+        n: f32,
+    ) -> (
+        LightModel,
+        crate::camera::Rays,
+        crate::camera::Camera,
+        crate::camera::Projection,
+    ) {
+        use fixed::types::U16F16;
+        let camera = facet_camera();
+        let light = crate::scene::Light {
+            position: [0, 500, 0],
+            intensity: [U16F16::ONE; 3],
+        };
+        let model = LightModel::new(
+            &model_material(n),
+            &[light],
+            crate::scene::Components::ALL,
+            &camera,
+        );
+        let lens = crate::scene::Lens {
+            focal: U16F16::ONE,
+            sensor_width: U16F16::from_num(0.5),
+            sensor_height: U16F16::from_num(0.5),
+        };
+        let projection = crate::camera::Projection::new(&lens, 64, 64).unwrap();
+        (model, projection.rays(), camera, projection)
+    }
 
     /// The reciprocal-based perspective division against f64, over weights across their whole
     /// range (depth accumulators from 2^24 to 2^54, every weight shift) and attributes up to

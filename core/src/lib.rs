@@ -121,6 +121,10 @@
 //!   `core/src/render/stream.rs`), one byte per vertex instead of a [`ProjectedVertex`]. A
 //!   firmware with a vertex buffer for whole frames leaves it out, and with it the band walk
 //!   and the vertex cache's code.
+//! - `facet` (default): [`Precision::Facet`], Phong's directions to the light and the eye once
+//!   a small triangle. A firmware that leaves it out (the project's own do, to keep the
+//!   Cortex-M3's render path within 24 KiB) links none of its code, and a frame asked for it is
+//!   refused with [`Error::PrecisionLeftOut`] ([`Precision::is_built`] tells beforehand).
 //!
 //! ## No panics
 //! Every entry point checks its input (lengths, indices, coordinate and light bounds, image

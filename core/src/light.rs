@@ -103,6 +103,13 @@ impl LightModel {
         }
     }
 
+    /// The specular exponent rounded up to a whole number.
+    #[cfg(feature = "facet")]
+    #[inline]
+    pub fn exponent_ceil(&self) -> u32 {
+        self.n + (self.n_frac != 0) as u32
+    }
+
     /// Whether the specular term is drawn (and the direction to the eye needed).
     #[inline]
     pub fn has_specular(&self) -> bool {

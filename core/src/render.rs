@@ -161,6 +161,11 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 shading: options.shading,
             });
         }
+        if !options.precision.is_built() {
+            return Err(Error::PrecisionLeftOut {
+                precision: options.precision,
+            });
+        }
         let projection = Projection::new(&scene.lens, width, height)?;
         if scene.lights.len() > MAX_LIGHTS {
             return Err(Error::TooManyLights {
@@ -351,15 +356,29 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             }
             #[cfg(feature = "phong")]
             Shading::Phong => {
-                let phong = Phong {
-                    model: &self.model,
-                    rays: self.projection.rays(),
-                    precision: self.options.precision,
-                    span_view: Cell::new([0; 3]),
-                };
+                // The facet precision draws through a copy of the triangle walk and the span loop
+                // of its own, so that the other precisions' have no test for it.
+                #[cfg(feature = "facet")]
+                {
+                    let phong = self.phong::<true>();
+                    let facet = fragment::FacetDirections::new(
+                        &self.model,
+                        self.options.precision,
+                        phong.rays,
+                        &phong.facet,
+                    );
+                    if let Some(facet) = facet {
+                        let mut sink = Shade {
+                            target: &mut target,
+                            fragment: &phong,
+                        };
+                        self.draw::<6, 7, _>(band, PhongFacetAttrs(facet), &mut sink, cache);
+                        return Ok(());
+                    }
+                }
                 let mut sink = Shade {
                     target: &mut target,
-                    fragment: &phong,
+                    fragment: &self.phong::<false>(),
                 };
                 self.draw::<6, 7, _>(band, PhongAttrs, &mut sink, cache)
             }
@@ -367,6 +386,19 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             shading => return Err(Error::ShadingLeftOut { shading }),
         }
         Ok(())
+    }
+
+    /// The Phong fragment stage of this frame (`FACET`: see [`Phong`]).
+    #[cfg(feature = "phong")]
+    fn phong<const FACET: bool>(&self) -> Phong<'_, FACET> {
+        Phong {
+            model: &self.model,
+            rays: self.projection.rays(),
+            precision: self.options.precision,
+            span_view: Cell::new([0; 3]),
+            #[cfg(feature = "facet")]
+            facet: Cell::new(None),
+        }
     }
 
     /// Counts, for each pixel of rows `rows`, how many triangles cover it (no depth test), into
@@ -514,6 +546,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 let corners = attrs.corners(self, idx, shades);
                 let (scale, deep) =
                     self.attribute_values(&mut rv, &corners, depth, A::AFFINE_SLACK);
+                attrs.facet(Some(&pv));
                 self.fill(&rv, &band, width, scale, sink, &mut scratch, (small, deep));
                 continue;
             }
@@ -533,6 +566,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 }
             };
             let corner = attrs.corners(self, idx, shades);
+            attrs.facet(None);
             self.draw_clipped::<K, N, A>(&pv, corner, clipped, &band, sink, &mut scratch);
         }
     }
@@ -1029,22 +1063,27 @@ impl Fragment<4> for Gouraud {
     }
 }
 
-struct Phong<'m> {
+struct Phong<'m, const FACET: bool> {
     model: &'m LightModel,
     rays: Rays,
     precision: Precision,
+    /// With `FACET` (the facet precision with one light), the directions to the light and to the
+    /// eye of the triangle being drawn where it takes one of each for all its pixels (see
+    /// `fragment::FacetDirections`).
+    #[cfg(feature = "facet")]
+    facet: Cell<Option<[[i32; 3]; 2]>>,
     /// At the fast precisions, the direction to the eye at the first pixel of the span being
     /// drawn, which serves the whole span (see `Precision::Fast`).
     span_view: Cell<[i32; 3]>,
 }
-impl Fragment<7> for Phong<'_> {
+impl<const FACET: bool> Fragment<7> for Phong<'_, FACET> {
     /// The view ray `(x/z, y/z)` in Q.28.
     type Ray = [i64; 2];
     const REBUILT: bool = true;
     #[inline]
     fn start(&self, i: Pixel, j: Pixel) -> [i64; 2] {
         let ray = self.rays.at(i, j);
-        if self.precision != Precision::Default && self.model.has_specular() {
+        if self.precision.is_fast() && self.model.has_specular() {
             self.span_view.set(fragment::span_view(ray));
         }
         ray
@@ -1058,10 +1097,12 @@ impl Fragment<7> for Phong<'_> {
     // more instructions).
     #[inline(always)]
     fn shade(&self, acc: &Acc<7>, ray: &[i64; 2], scale: Scale) -> [u8; 3] {
-        fragment::phong(
+        fragment::phong::<FACET>(
             acc,
             *ray,
             &self.span_view,
+            #[cfg(feature = "facet")]
+            &self.facet,
             scale,
             self.model,
             self.precision,
@@ -1083,6 +1124,12 @@ trait Attributes<const K: usize> {
         idx: [usize; 3],
         shades: [[i32; 3]; 3],
     ) -> [[i32; K]; 3];
+
+    /// Phong at the facet precision: finds whether the triangle about to be filled, of
+    /// unclipped corners `pv` (`None` for a clipped one, which never does), takes one direction
+    /// to the light and one to the eye for all its pixels (see `fragment::FacetDirections`).
+    #[inline]
+    fn facet(&self, _pv: Option<&[&Corner; 3]>) {}
 }
 
 /// Gouraud: the lit colour (Q16, at most 2^16).
@@ -1128,6 +1175,30 @@ impl Attributes<6> for PhongAttrs {
             let c = colors[i].map(|c| c.to_bits() as i32);
             [n[0], n[1], n[2], c[0], c[1], c[2]]
         })
+    }
+}
+
+/// Phong's attributes at the facet precision with one light: [`PhongAttrs`], and the
+/// triangle's directions where it takes one of each (see `fragment::FacetDirections`).
+#[cfg(feature = "facet")]
+struct PhongFacetAttrs<'c>(fragment::FacetDirections<'c>);
+
+#[cfg(feature = "facet")]
+impl Attributes<6> for PhongFacetAttrs<'_> {
+    const AFFINE_SLACK: [u32; 6] = PhongAttrs::AFFINE_SLACK;
+    #[inline]
+    fn corners<I: VertexIndex>(
+        &self,
+        frame: &Frame<'_, I>,
+        idx: [usize; 3],
+        shades: [[i32; 3]; 3],
+    ) -> [[i32; 6]; 3] {
+        PhongAttrs.corners(frame, idx, shades)
+    }
+
+    #[inline]
+    fn facet(&self, pv: Option<&[&Corner; 3]>) {
+        self.0.triangle(pv);
     }
 }
 
@@ -1199,6 +1270,29 @@ mod tests {
             built,
             cfg!(feature = "gouraud") as i32 + cfg!(feature = "phong") as i32
         );
+        // The facet precision likewise, with its feature (whichever shading is built).
+        let shading = [Shading::Phong, Shading::Gouraud]
+            .into_iter()
+            .find(|s| s.is_built())
+            .unwrap();
+        let options = Options {
+            shading,
+            precision: Precision::Facet,
+            ..Options::default()
+        };
+        let mut scratch = [ProjectedVertex::ZERO; 3];
+        let frame = Frame::new(&scene, options, 8, 8, &mut scratch);
+        assert_eq!(Precision::Facet.is_built(), cfg!(feature = "facet"));
+        if cfg!(feature = "facet") {
+            assert!(frame.is_ok());
+        } else {
+            assert_eq!(
+                frame.unwrap_err(),
+                Error::PrecisionLeftOut {
+                    precision: Precision::Facet
+                }
+            );
+        }
     }
 
     /// Forwards a band's spans to `inner`, and its hidden tests too where `skip` (else none is

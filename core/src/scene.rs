@@ -258,6 +258,14 @@ pub enum Precision {
     /// skipping their per-pixel division; normals are always weighted.
     #[default]
     Default,
+    /// `Default`, but a triangle whose corners see the light and the eye within a small angle of
+    /// each other (`2^-6 / m` for a specular exponent up to a power of two `m`, and one light)
+    /// takes the mean of its corners' directions for every pixel, which then finds neither: on
+    /// the course scene a fifth fewer instructions than `Default` for a mean error of about an
+    /// eighth of a level. Larger triangles, clipped ones and scenes of several lights find the
+    /// directions at each pixel, as `Default` does. Needs the `facet` cargo feature (see
+    /// [`Precision::is_built`]).
+    Facet,
     /// Per-pixel unit vectors from the reciprocal-square-root table's nearest piece, not
     /// interpolated (error below 2^-9), and Phong's direction to the eye found once a span, at
     /// its first pixel (across a span of `n` pixels it turns by about `n` times the angle a
@@ -266,6 +274,27 @@ pub enum Precision {
     /// `Fast`, and attributes interpolated affinely in screen space (no per-pixel perspective
     /// division): exact at the corners, off inside triangles that span a range of depths.
     Affine,
+}
+
+impl Precision {
+    /// Whether this precision's code is built into the core: every one but [`Precision::Facet`],
+    /// which needs the `facet` cargo feature (on by default). A frame is refused a precision
+    /// left out ([`Error::PrecisionLeftOut`](crate::Error::PrecisionLeftOut)).
+    ///
+    /// ```
+    /// use fixshade_core::Precision;
+    /// assert!(Precision::Default.is_built());
+    /// assert_eq!(Precision::Facet.is_built(), cfg!(feature = "facet"));
+    /// ```
+    pub const fn is_built(self) -> bool {
+        cfg!(feature = "facet") || !matches!(self, Precision::Facet)
+    }
+
+    /// Whether per-pixel unit vectors come from the table's nearest piece and the direction to
+    /// the eye once a span (`Fast` and `Affine`, the last two variants: one comparison).
+    pub(crate) const fn is_fast(self) -> bool {
+        matches!(self, Precision::Fast | Precision::Affine)
+    }
 }
 
 /// How a frame is rendered.

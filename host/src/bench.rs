@@ -301,10 +301,11 @@ pub fn bench_pair(
 }
 
 /// The named precision configurations, fastest last.
-pub const PRECISIONS: [(&str, fixshade_core::Precision); 3] = [
+pub const PRECISIONS: [(&str, fixshade_core::Precision); 4] = [
     ("default", fixshade_core::Precision::Default),
     ("fast", fixshade_core::Precision::Fast),
     ("affine", fixshade_core::Precision::Affine),
+    ("facet", fixshade_core::Precision::Facet),
 ];
 
 /// The named configuration `name` (its table name and value), or an error listing the names.
@@ -315,7 +316,7 @@ pub fn precision_named(name: &str) -> Result<(&'static str, fixshade_core::Preci
         .copied()
         .ok_or_else(|| {
             SceneError(format!(
-                "--precision {name}: unknown (default, fast, affine)"
+                "--precision {name}: unknown (default, fast, affine, facet)"
             ))
         })
 }

@@ -54,7 +54,7 @@ struct RenderOpts {
     /// depth range, half the RAM).
     #[arg(long, value_parser = depth_bits, default_value = "32")]
     depth_bits: DepthBits,
-    /// The core's precision configuration (default, fast, affine).
+    /// The core's precision configuration (default, fast, affine, facet).
     #[arg(long, default_value = "default")]
     precision: String,
     #[command(flatten)]
@@ -129,7 +129,7 @@ enum Command {
         /// Also write the figures as JSON to this file.
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
-        /// Precision configuration (default, fast, affine), or `all` to sweep them and both
+        /// Precision configuration (default, fast, affine, facet), or `all` to sweep them and both
         /// shaders.
         #[arg(long, default_value = "default")]
         precision: String,
@@ -155,7 +155,7 @@ enum Command {
         output: PathBuf,
         #[command(flatten)]
         size: ImageSize,
-        /// Precision configuration (default, fast, affine), written as the module's `PRECISION`.
+        /// Precision configuration (default, fast, affine, facet), written as the module's `PRECISION`.
         #[arg(long, default_value = "default")]
         precision: String,
         /// Rows per band the firmware draws: vertices are numbered by first use band by band,
@@ -195,7 +195,7 @@ enum Command {
         /// Bits of the core's depth buffer entries: 32 or 16.
         #[arg(long, value_parser = depth_bits, default_value = "32")]
         depth_bits: DepthBits,
-        /// The core's precision configuration (default, fast, affine).
+        /// The core's precision configuration (default, fast, affine, facet).
         #[arg(long, default_value = "default")]
         precision: String,
         #[command(flatten)]

@@ -304,8 +304,12 @@ pub mod fuzzing {
             } else {
                 Culling::BackFaces
             },
-            precision: [Precision::Default, Precision::Fast, Precision::Affine]
-                [(flags >> 4) as usize % 3],
+            precision: [
+                Precision::Default,
+                Precision::Fast,
+                Precision::Affine,
+                Precision::Facet,
+            ][(flags >> 4) as usize % 4],
         };
         let scene = Scene {
             mesh,

@@ -206,7 +206,7 @@ fn render_in_bands<D: Depth + Default>(
 }
 
 /// Streaming frames (one byte per vertex, corners transformed again per band) give the cached
-/// frame's pixels exactly, band by band, including images taller than 254 rows (row groups),
+/// frame's pixels exactly, band by band, at the default and facet precisions, including images taller than 254 rows (row groups),
 /// with or without a vertex cache of any size (one cache shared by every band and frame, so a
 /// stale slot would show).
 #[test]
@@ -221,8 +221,19 @@ fn streaming_frames_match_cached_frames() {
         let core = fixshade::CoreScene::from_desc(&scene).unwrap();
         let s = core.scene().unwrap();
         let (w, h) = (core.width, core.height);
-        for shading in SHADERS {
-            let o = opts(shading, fixshade_core::Components::ALL);
+        // The facet precision's triangle directions too: streamed corners find them again.
+        let configurations = SHADERS
+            .map(|shading| (shading, fixshade_core::Precision::Default))
+            .into_iter()
+            .chain([(
+                fixshade_core::Shading::Phong,
+                fixshade_core::Precision::Facet,
+            )]);
+        for (shading, precision) in configurations {
+            let o = fixshade_core::Options {
+                precision,
+                ..opts(shading, fixshade_core::Components::ALL)
+            };
             let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
             let (cached, full, mut depth) = cached_frame(&s, o, w, h, &mut scratch);
             // A cached frame ignores a vertex cache.

@@ -59,3 +59,36 @@ fn course_scene_with_sixteen_bit_depth_within_tolerance() {
         assert!((80_000..90_000).contains(&s.object_pixels), "{s:?}");
     }
 }
+
+/// The facet precision: on the course scene pixels take their triangles' directions
+/// (so its image differs from the default's), most of the others within a level of the
+/// default's; on the square of `data/square.toml`, whose two triangles see the light
+/// and the eye across wide angles, every pixel finds its own, exactly as at the default.
+#[test]
+fn the_facet_precision_takes_small_triangles_directions_and_leaves_large_ones() {
+    use fixshade_core::{Components, Options, Precision, Shading};
+    let with = |scene: &fixshade::SceneDesc, precision| {
+        let o = Options {
+            precision,
+            ..opts(Shading::Phong, Components::ALL)
+        };
+        fixshade::core_image(scene, o).unwrap()
+    };
+    let square = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data/square.toml");
+    let square = fixshade::load::load_scene(&square).unwrap();
+    assert_eq!(
+        with(&square, Precision::Facet).rgb,
+        with(&square, Precision::Default).rgb
+    );
+    let Some(scene) = course_scene() else { return };
+    let (facet, default) = (
+        with(&scene, Precision::Facet),
+        with(&scene, Precision::Default),
+    );
+    let s = fixshade::compare::compare(&facet, &default);
+    println!("h3 facet against default: {s:?}");
+    // About one object pixel in eight moves by a level (measured 0.12 levels a pixel on
+    // average), and one more than 16: on the shadow line, where the specular term jumps (see
+    // the README's "Precision configurations").
+    assert!(s.mean > 0.01 && s.p99 <= 1 && s.off16 <= 2, "{s:?}");
+}
