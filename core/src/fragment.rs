@@ -152,7 +152,7 @@ pub(crate) fn phong<const FACET: bool>(
 }
 
 /// The direction to the eye from the point on view ray `(X, Y)` (Q.28): `-(X, Y, 1)`.
-#[inline(always)]
+#[inline]
 pub(crate) fn view_vector(ray: [i64; 2]) -> [i64; 3] {
     [-ray[0], -ray[1], -(1 << RAY_FRACTION)]
 }
@@ -160,7 +160,7 @@ pub(crate) fn view_vector(ray: [i64; 2]) -> [i64; 3] {
 /// The direction to `light` from the point on view ray `(X, Y)` (Q.28, below 2^48 in
 /// magnitude) whose depth plane value is `d` (`2^30 2^exp / z`, in [1, 2^31), `exp` in
 /// [0, 30]), divided by `z > 0`: `light / z - (X, Y, 1)`, components below 2^62.
-#[inline(always)]
+#[inline]
 pub(crate) fn light_vector(
     light: &crate::light::FrameLight,
     d: i32,
