@@ -372,7 +372,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                             target: &mut target,
                             fragment: &phong,
                         };
-                        self.draw::<6, 7, _>(band, PhongFacetAttrs(facet), &mut sink, cache);
+                        self.draw::<6, 7, _>(band, PhongAttrs(facet), &mut sink, cache);
                         return Ok(());
                     }
                 }
@@ -380,7 +380,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                     target: &mut target,
                     fragment: &self.phong::<false>(),
                 };
-                self.draw::<6, 7, _>(band, PhongAttrs, &mut sink, cache)
+                self.draw::<6, 7, _>(band, PhongAttrs(()), &mut sink, cache)
             }
             #[cfg(not(all(feature = "gouraud", feature = "phong")))]
             shading => return Err(Error::ShadingLeftOut { shading }),
@@ -1153,9 +1153,29 @@ impl Attributes<3> for GouraudAttrs {
 /// Phong: the normal in camera axes (Q1.14) and the colour (U4F12 bits, below 2^16). Positions
 /// are not interpolated: each pixel's point is rebuilt from its view ray and depth (see
 /// `fragment::phong`), which stays exact where a triangle is huge next to its distance from
-/// the eye or a light.
-struct PhongAttrs;
-impl Attributes<6> for PhongAttrs {
+/// the eye or a light. `F` finds a triangle's directions at the facet precision (`()`: never).
+struct PhongAttrs<F>(F);
+
+/// What finds a triangle's directions to the light and the eye for the facet precision, before
+/// it is filled (see [`Attributes::facet`]).
+trait FacetHook {
+    fn triangle(&self, pv: Option<&[&Corner; 3]>);
+}
+
+impl FacetHook for () {
+    #[inline]
+    fn triangle(&self, _pv: Option<&[&Corner; 3]>) {}
+}
+
+#[cfg(feature = "facet")]
+impl FacetHook for fragment::FacetDirections<'_> {
+    #[inline]
+    fn triangle(&self, pv: Option<&[&Corner; 3]>) {
+        fragment::FacetDirections::triangle(self, pv);
+    }
+}
+
+impl<F: FacetHook> Attributes<6> for PhongAttrs<F> {
     /// Colours (U4F12) half a unit, 2^-13. Normals stay weighted: they are normalized at the
     /// pixel, which divides their error by their interpolated length, and that can be small
     /// where the corners' normals differ much (measured: 15 levels off at a crease of the
@@ -1175,25 +1195,6 @@ impl Attributes<6> for PhongAttrs {
             let c = colors[i].map(|c| c.to_bits() as i32);
             [n[0], n[1], n[2], c[0], c[1], c[2]]
         })
-    }
-}
-
-/// Phong's attributes at the facet precision with one light: [`PhongAttrs`], and the
-/// triangle's directions where it takes one of each (see `fragment::FacetDirections`).
-#[cfg(feature = "facet")]
-struct PhongFacetAttrs<'c>(fragment::FacetDirections<'c>);
-
-#[cfg(feature = "facet")]
-impl Attributes<6> for PhongFacetAttrs<'_> {
-    const AFFINE_SLACK: [u32; 6] = PhongAttrs::AFFINE_SLACK;
-    #[inline]
-    fn corners<I: VertexIndex>(
-        &self,
-        frame: &Frame<'_, I>,
-        idx: [usize; 3],
-        shades: [[i32; 3]; 3],
-    ) -> [[i32; 6]; 3] {
-        PhongAttrs.corners(frame, idx, shades)
     }
 
     #[inline]
