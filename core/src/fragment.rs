@@ -271,7 +271,7 @@ impl<'c> FacetDirections<'c> {
     /// Whether the triangle about to be filled, of unclipped corners `pv` (`None` for a clipped
     /// one), takes one direction to the light and one to the eye for all its pixels, into the
     /// cell: where every two corners' cosines are at least the least cosine, the mean of the
-    /// corners' (each component within a unit of 2^-15 of it); else `None`. Every pixel's own
+    /// corners' (each component within half a unit of 2^-15 of it); else `None`. Every pixel's own
     /// direction lies within about the corners' widest angle of the mean, so a cosine is off by
     /// about as much, and the specular term `(R.V)^n`, whose slope is at most `n`, by at most
     /// about `2^-6` of full light. Out of line: the triangle walk stays small.
@@ -290,12 +290,12 @@ impl<'c> FacetDirections<'c> {
                 }
             }
         }
-        // Each component at most 2^15 in magnitude: the sum at most 3 2^15, and its product
-        // with 10923 (2^15 / 3 to within 3.1e-5 of it) below 2^30.
+        // Each component at most 2^15 in magnitude: the sum at most 3 2^15, and its third,
+        // rounded to nearest (the division truncates toward zero), at most 2^15 again.
         let mean = |m: usize| {
             [0, 1, 2].map(|c| {
                 let sum = dirs[0][m][c] + dirs[1][m][c] + dirs[2][m][c];
-                (sum * 10923 + (1 << 14)) >> 15
+                (sum + sum.signum()) / 3
             })
         };
         Some([mean(0), mean(1)])
@@ -355,7 +355,8 @@ mod tests {
     }
 
     /// A small triangle takes the mean of its corners' directions, each component within two
-    /// units of 2^-15 of the mean of the exact (f64) unit directions; a large one, or a clipped
+    /// units of 2^-15 of the mean of the exact (f64) unit directions (the corners' rounding,
+    /// 1.66 units at most, and the mean's half unit); a large one, or a clipped
     /// one, takes none (its pixels find theirs).
     #[cfg(feature = "facet")]
     #[test]

@@ -10,7 +10,7 @@
 //! a notice otherwise, or fails when `FIXSHADE_REQUIRE_FIRMWARE=1`.
 
 use fixshade_core::{
-    Components, Culling, Frame, Options, ProjectedVertex, Rgb565, RgbColor, Shading,
+    Components, Culling, Frame, Options, Precision, ProjectedVertex, Rgb565, RgbColor, Shading,
 };
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -66,7 +66,12 @@ const M0_BAND: usize = 11;
 /// The host core's hash of the baked scene, drawn in its (baked, front-to-back) mesh order as
 /// every firmware configuration draws it.
 /// With `depth16`, through a 16-bit depth buffer, as the microbit's bands are.
-fn host_hash(desc: &fixshade::SceneDesc, shading: Shading, depth16: bool) -> u64 {
+fn host_hash(
+    desc: &fixshade::SceneDesc,
+    shading: Shading,
+    precision: Precision,
+    depth16: bool,
+) -> u64 {
     // The scene as `bake` writes it.
     let core = fixshade::bake::baked_scene(desc, M0_BAND).unwrap();
     let s = core.scene().unwrap();
@@ -74,7 +79,7 @@ fn host_hash(desc: &fixshade::SceneDesc, shading: Shading, depth16: bool) -> u64
         shading,
         components: Components::ALL,
         culling: Culling::None,
-        precision: fixshade_core::Precision::Default,
+        precision,
     };
     let mut scratch = vec![ProjectedVertex::default(); core.positions.len()];
     let frame = Frame::new(&s, o, core.width, core.height, &mut scratch).unwrap();
@@ -186,26 +191,32 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
             d
         }
     };
+    // The product configurations at the default precision, and the facet precision on the
+    // Cortex-M3 with its cargo feature (outside the code budget: it brings its own copy of the
+    // triangle walk and span loop).
+    use Precision::{Default as Exact, Facet};
     let configs = [
-        ("cortex-m3", "phong", "h3_240", "full"),
-        ("cortex-m3", "gouraud", "h3_240", "full"),
-        ("cortex-m3", "phong", "h3_512", "full"),
-        ("cortex-m3", "gouraud", "h3_512", "full"),
-        ("cortex-m0", "phong", "h3_240", "band:11"),
-        ("cortex-m0", "gouraud", "h3_240", "band:11"),
-        ("cortex-m3", "phong", "floor", "full"),
-        ("cortex-m3", "gouraud", "floor", "full"),
-        ("cortex-m0", "phong", "floor", "band:11"),
-        ("cortex-m0", "gouraud", "floor", "band:11"),
+        ("cortex-m3", "phong", "h3_240", "full", Exact),
+        ("cortex-m3", "gouraud", "h3_240", "full", Exact),
+        ("cortex-m3", "phong", "h3_512", "full", Exact),
+        ("cortex-m3", "gouraud", "h3_512", "full", Exact),
+        ("cortex-m0", "phong", "h3_240", "band:11", Exact),
+        ("cortex-m0", "gouraud", "h3_240", "band:11", Exact),
+        ("cortex-m3", "phong", "floor", "full", Exact),
+        ("cortex-m3", "gouraud", "floor", "full", Exact),
+        ("cortex-m0", "phong", "floor", "band:11", Exact),
+        ("cortex-m0", "gouraud", "floor", "band:11", Exact),
+        ("cortex-m3", "phong", "h3_240", "full", Facet),
     ];
     let mut failures = Vec::new();
-    for (cpu, shader, name, mode) in configs {
+    for (cpu, shader, name, mode, precision) in configs {
         let d = scene(name);
-        let baked = work.join(format!("{name}.rs"));
+        let facet = precision == Facet;
+        let baked = work.join(format!("{name}-{precision:?}.rs"));
         if !baked.exists() {
             std::fs::write(
                 &baked,
-                fixshade::bake::bake(&d, name, fixshade_core::Precision::Default, M0_BAND).unwrap(),
+                fixshade::bake::bake(&d, name, precision, M0_BAND).unwrap(),
             )
             .unwrap();
         }
@@ -224,16 +235,16 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
                 false,
             )
         };
-        let target_dir = work.join(format!("target-{target}-{name}"));
+        let target_dir = work.join(format!("target-{target}-{name}-{precision:?}"));
         let status = Command::new(env!("CARGO"))
             .current_dir(&fw)
             .args(["build", "--profile", profile, "--quiet", "--target", target])
             // Only this configuration's shading is linked, as in a product.
             .args(["--no-default-features", "--features"])
-            .arg(if m0 {
-                format!("{shader},m0")
-            } else {
-                shader.to_string()
+            .arg(match (m0, facet) {
+                (true, _) => format!("{shader},m0"),
+                (false, true) => format!("{shader},facet"),
+                (false, false) => shader.to_string(),
             })
             .env("FIXSHADE_BAKED", &baked)
             .env("FIXSHADE_CONFIG", format!("{shader},{mode}"))
@@ -304,13 +315,13 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
             .unwrap_or_default();
         let core = core_code_bytes(&elf, &root.join("core/src"));
         println!(
-            "{line} instructions={insns}   (stack {stack} bytes; text data bss: {sizes}; \
-             the core's code {} bytes)",
+            "{line} instructions={insns}   ({precision:?} precision; stack {stack} bytes; text \
+             data bss: {sizes}; the core's code {} bytes)",
             core.map_or("?".into(), |b| b.to_string())
         );
         // The issue's code budget for the render path on the Cortex-M3, one shading linked.
         match core {
-            _ if cpu != "cortex-m3" => {}
+            _ if cpu != "cortex-m3" || facet => {}
             Some(bytes) if bytes <= M3_CODE_BUDGET => {}
             Some(bytes) => failures.push(format!(
                 "{cpu} {shader} {name}: the core's code is {bytes} bytes, over the \
@@ -323,10 +334,10 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
         } else {
             Shading::Gouraud
         };
-        let want = host_hash(&d, shading, m0);
+        let want = host_hash(&d, shading, precision, m0);
         if want != hash {
             failures.push(format!(
-                "{cpu} {shader} {name} {mode}: firmware {hash:016x}, host {want:016x}"
+                "{cpu} {shader} {name} {mode} {precision:?}: firmware {hash:016x}, host {want:016x}"
             ));
         }
     }
