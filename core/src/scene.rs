@@ -261,8 +261,8 @@ pub enum Precision {
     /// `Default`, but a triangle whose corners see the light and the eye within a small angle of
     /// each other (`2^-6 / m` for a specular exponent up to a power of two `m`, and one light)
     /// takes the mean of its corners' directions for every pixel, which then finds neither: on
-    /// the course scene a fifth fewer instructions than `Default` for a mean error of about an
-    /// eighth of a level. Larger triangles, clipped ones and scenes of several lights find the
+    /// the course scene a sixth fewer instructions than `Default` on the host, for a mean error
+    /// of about an eighth of a level. Larger triangles, clipped ones and scenes of several lights find the
     /// directions at each pixel, as `Default` does. Needs the `facet` cargo feature (see
     /// [`Precision::is_built`]).
     Facet,
