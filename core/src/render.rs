@@ -358,13 +358,14 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
             Shading::Phong => {
                 // The facet precision draws through a copy of the triangle walk and the span loop
                 // of its own, so that the other precisions' have no test for it.
+                let rays = self.projection.rays();
                 #[cfg(feature = "facet")]
                 {
-                    let phong = self.phong::<true>();
+                    let phong = self.phong::<true>(rays);
                     let facet = fragment::FacetDirections::new(
                         &self.model,
                         self.options.precision,
-                        phong.rays,
+                        rays,
                         &phong.facet,
                     );
                     if let Some(facet) = facet {
@@ -378,7 +379,7 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
                 }
                 let mut sink = Shade {
                     target: &mut target,
-                    fragment: &self.phong::<false>(),
+                    fragment: &self.phong::<false>(rays),
                 };
                 self.draw::<6, 7, _>(band, PhongAttrs(()), &mut sink, cache)
             }
@@ -388,12 +389,12 @@ impl<'a, I: VertexIndex> Frame<'a, I> {
         Ok(())
     }
 
-    /// The Phong fragment stage of this frame (`FACET`: see [`Phong`]).
+    /// The Phong fragment stage of this frame, of view rays `rays` (`FACET`: see [`Phong`]).
     #[cfg(feature = "phong")]
-    fn phong<const FACET: bool>(&self) -> Phong<'_, FACET> {
+    fn phong<const FACET: bool>(&self, rays: Rays) -> Phong<'_, FACET> {
         Phong {
             model: &self.model,
-            rays: self.projection.rays(),
+            rays,
             precision: self.options.precision,
             span_view: Cell::new([0; 3]),
             #[cfg(feature = "facet")]

@@ -315,8 +315,10 @@ pub fn precision_named(name: &str) -> Result<(&'static str, fixshade_core::Preci
         .find(|(p, _)| *p == name)
         .copied()
         .ok_or_else(|| {
+            let names: Vec<&str> = PRECISIONS.iter().map(|(p, _)| *p).collect();
             SceneError(format!(
-                "--precision {name}: unknown (default, fast, affine, facet)"
+                "--precision {name}: unknown ({})",
+                names.join(", ")
             ))
         })
 }

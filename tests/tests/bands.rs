@@ -206,9 +206,9 @@ fn render_in_bands<D: Depth + Default>(
 }
 
 /// Streaming frames (one byte per vertex, corners transformed again per band) give the cached
-/// frame's pixels exactly, band by band, at the default and facet precisions, including images taller than 254 rows (row groups),
-/// with or without a vertex cache of any size (one cache shared by every band and frame, so a
-/// stale slot would show).
+/// frame's pixels exactly, band by band, at the default and facet precisions, including images
+/// taller than 254 rows (row groups), with or without a vertex cache of any size (one cache
+/// shared by every band and frame, so a stale slot would show).
 #[test]
 fn streaming_frames_match_cached_frames() {
     let mut scenes = vec![fixshade::load::default_scene().unwrap()];
