@@ -235,7 +235,11 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
                 false,
             )
         };
-        let target_dir = work.join(format!("target-{target}-{name}-{precision:?}"));
+        // One target directory for each chip (and so each profile): the dependencies build
+        // once a chip, and each configuration rebuilds only the core (its cargo features), the
+        // firmware and its baked scene (the build script reruns when `FIXSHADE_BAKED` or
+        // `FIXSHADE_CONFIG` changes). The hash check below would catch a stale image.
+        let target_dir = work.join(format!("target-{target}"));
         let status = Command::new(env!("CARGO"))
             .current_dir(&fw)
             .args(["build", "--profile", profile, "--quiet", "--target", target])
