@@ -110,13 +110,18 @@ fn symbol(elf: &Path, name: &str) -> String {
 /// The issue's ceiling for the render path's code on the Cortex-M3: 24 KiB.
 const M3_CODE_BUDGET: u64 = 24 * 1024;
 
-/// Bytes of machine code in `elf` that come from the core's sources (`core_src`), wherever the
-/// compiler inlined it (the render path, its setup and its error messages; not the library's
-/// memory and division routines, nor the firmware's own printing), from the line tables
-/// (`debug = 1`); `None` without `llvm-objdump` and `llvm-symbolizer`.
-fn core_code_bytes(elf: &Path, core_src: &Path) -> Option<u64> {
+/// The checkout's root as the firmware's paths name it (panic locations, line tables): the
+/// build remaps the real one to it, so that the firmware's sizes and instruction counts are the
+/// same from any checkout (a longer path made `.text` some bytes larger).
+const REMAPPED_ROOT: &str = "/fixshade";
+
+/// Bytes of machine code in `elf` that come from the core's sources, wherever the compiler
+/// inlined it (the render path, its setup and its error messages; not the library's memory and
+/// division routines, nor the firmware's own printing), from the line tables (`debug = 1`);
+/// `None` without `llvm-objdump` and `llvm-symbolizer`.
+fn core_code_bytes(elf: &Path) -> Option<u64> {
     // The core's own sources, not the standard library's `core` (also ".../core/src/").
-    let core_src = format!("{}/", core_src.canonicalize().ok()?.display());
+    let core_src = format!("{REMAPPED_ROOT}/core/src/");
     let dis = Command::new("llvm-objdump")
         .args(["-d", "--no-show-raw-insn"])
         .arg(elf)
@@ -170,7 +175,10 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
     if !targets_installed() {
         return skip("thumbv6m-none-eabi / thumbv7m-none-eabi not installed");
     }
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .canonicalize()
+        .unwrap();
     let fw = root.join("tests/firmware");
     let work = std::env::temp_dir().join(format!("fixshade-firmware-{}", std::process::id()));
     std::fs::create_dir_all(&work).unwrap();
@@ -254,6 +262,15 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
             .env("FIXSHADE_CONFIG", format!("{shader},{mode}"))
             .env("CARGO_TARGET_DIR", &target_dir)
             .env_remove("RUSTFLAGS")
+            // The checkout and the work directory (the baked scene's copy) by fixed names: flags
+            // for the target, joined to the firmware's own (its link script).
+            .arg("--config")
+            .arg(format!(
+                "target.{target}.rustflags = [\"--remap-path-prefix={}={REMAPPED_ROOT}\", \
+                 \"--remap-path-prefix={}=/build\"]",
+                root.display(),
+                work.display()
+            ))
             .status()
             .unwrap();
         assert!(
@@ -317,7 +334,7 @@ fn firmware_matches_host_on_cortex_m0_and_m3() {
                     .join(" ")
             })
             .unwrap_or_default();
-        let core = core_code_bytes(&elf, &root.join("core/src"));
+        let core = core_code_bytes(&elf);
         println!(
             "{line} instructions={insns}   ({precision:?} precision; stack {stack} bytes; text \
              data bss: {sizes}; the core's code {} bytes)",
