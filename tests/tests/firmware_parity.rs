@@ -57,8 +57,6 @@ fn fnv(pixels: &[Rgb565]) -> u64 {
     h
 }
 
-/// The host core's hash of the scene at `size`, drawn as the firmware draws it: front to back
-/// for full frames (Cortex-M3), mesh order for streamed bands (Cortex-M0).
 /// The microbit's band height (the firmware's `MAX_BAND`), which the bake numbers vertices
 /// for.
 const M0_BAND: usize = 11;
