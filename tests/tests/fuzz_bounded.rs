@@ -69,8 +69,8 @@ proptest! {
 
     #[test]
     fn npz_never_panics(edits in proptest::collection::vec((any::<usize>(), any::<u8>()), 0..6), cut in any::<usize>()) {
-        // The course scene when present, else a small valid archive built by the CLI tests'
-        // layout is not available here: use the shared scene or skip.
+        // Mutations of the course scene's archive; skipped without it (the small valid archive
+        // that `host/tests/cli.rs` writes is that crate's own).
         if let Some(p) = fixshade_tests::shared_scene("h3.npz") {
             let base = std::fs::read(p).unwrap();
             fuzzing::npz(&mutate(&base, &edits, cut % 4096));
