@@ -262,9 +262,9 @@ pub enum Precision {
     /// each other (`2^-6 / m` for a specular exponent up to a power of two `m`, and one light)
     /// takes the mean of its corners' directions for every pixel, which then finds neither: on
     /// the course scene a sixth fewer instructions than `Default` on the host, for a mean error
-    /// of about an eighth of a level. Larger triangles, clipped ones and scenes of several lights find the
-    /// directions at each pixel, as `Default` does. Needs the `facet` cargo feature (see
-    /// [`Precision::is_built`]).
+    /// of about an eighth of a level. Larger triangles, clipped ones and scenes of several
+    /// lights find the directions at each pixel, as `Default` does. Needs the `facet` cargo
+    /// feature (see [`Precision::is_built`]).
     Facet,
     /// Per-pixel unit vectors from the reciprocal-square-root table's nearest piece, not
     /// interpolated (error below 2^-9), and Phong's direction to the eye found once a span, at

@@ -155,7 +155,8 @@ enum Command {
         output: PathBuf,
         #[command(flatten)]
         size: ImageSize,
-        /// Precision configuration (default, fast, affine, facet), written as the module's `PRECISION`.
+        /// Precision configuration (default, fast, affine, facet), written as the module's
+        /// `PRECISION`.
         #[arg(long, default_value = "default")]
         precision: String,
         /// Rows per band the firmware draws: vertices are numbered by first use band by band,
