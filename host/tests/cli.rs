@@ -872,3 +872,37 @@ fn bench_against_times_two_renderers_in_turn() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+/// Every command with `--precision` names, in its help, each configuration that
+/// `fixshade::bench::PRECISIONS` holds: clap's doc comments cannot take the constant, so the
+/// names are written by hand, and this keeps them from drifting.
+#[test]
+fn the_help_names_every_precision() {
+    for command in ["render", "bench", "bake", "compare"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args([command, "--help"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{command} --help");
+        let help = String::from_utf8_lossy(&o.stdout);
+        // The option's paragraph: its line and those after it up to the next option's.
+        let mut lines = help
+            .lines()
+            .skip_while(|l| !l.contains("--precision <PRECISION>"));
+        let first = lines.next().expect(command);
+        let rest = lines.take_while(|l| !l.trim_start().starts_with('-'));
+        let paragraph: Vec<&str> = [first].into_iter().chain(rest).collect();
+        // Without clap's `[default: default]`, which names one precision whatever the text.
+        let text = paragraph
+            .iter()
+            .map(|l| l.split("[default:").next().unwrap_or(l));
+        let words = text.flat_map(|l| l.split(|c: char| !c.is_alphanumeric()));
+        let names: Vec<&str> = words.filter(|w| !w.is_empty()).collect();
+        for (name, _) in fixshade::bench::PRECISIONS {
+            assert!(
+                names.contains(&name),
+                "{command} --help: no {name} in {paragraph:?}"
+            );
+        }
+    }
+}
