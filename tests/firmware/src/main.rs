@@ -180,8 +180,8 @@ mod store {
 /// the render's own stack on the course scene, 480 bytes to spare (Phong). Measured there
 /// (Phong, with 24-byte slots): 11 rows took 8.7 % fewer instructions than 7 rows with 32-bit
 /// depth, which is what fitted before, 12 rows with 32 slots 5 % more than 11 with 64, and 10
-/// rows with 128 slots 0.4 % fewer, with 72 bytes left (too few for a stack). The course scene gives the same
-/// pixels with either depth format.
+/// rows with 128 slots 0.4 % fewer, with 72 bytes left (too few for a stack). The course scene
+/// gives the same pixels with either depth format.
 /// A scene that needs clipping takes the out-of-line clipper's 2.8 KB more, so at most 8 rows.
 #[cfg(feature = "bands")]
 const MAX_BAND: usize = 11;
