@@ -760,7 +760,8 @@ pub const MAX_SCREEN: i32 = 1 << 27;
 /// // The upper-left half of a 4 x 4 pixel square: 3 + 2 + 1 centres (those on the diagonal
 /// // belong to the other half).
 /// let q = |x: i32, y: i32| [x << 12, y << 12];
-/// fixshade_core::raster::triangle_spans([q(0, 0), q(4, 0), q(0, 4)], 0..4, 4, |_, a, b| covered += b - a);
+/// let corners = [q(0, 0), q(4, 0), q(0, 4)];
+/// fixshade_core::raster::triangle_spans(corners, 0..4, 4, |_, a, b| covered += b - a);
 /// assert_eq!(covered, 6);
 /// ```
 pub fn triangle_spans(
