@@ -13,6 +13,7 @@ use crate::reference::{render_reference, RefImage};
 use crate::scene::{SceneDesc, SceneError};
 use fixshade_core::{Depth, Frame, Options, Rgb888, RgbColor};
 use serde::Serialize;
+use std::ops::Range;
 use std::time::Instant;
 
 /// The renderer a bench run times.
@@ -46,7 +47,8 @@ pub struct BenchConfig {
     pub renderer: Renderer,
     /// Frames to render (at least 1).
     pub frames: usize,
-    /// Threads (horizontal bands of one frame); 1 renders on the calling thread.
+    /// Threads (horizontal bands of one frame); 1 renders on the calling thread. A frame has
+    /// at most one band a row, so a frame of H rows uses at most H threads.
     pub threads: usize,
     /// The core's depth buffer entries.
     pub depth_bits: DepthBits,
@@ -63,6 +65,9 @@ pub struct BenchResult {
     pub ms_max: f64,
     /// Frames timed.
     pub frames: usize,
+    /// Threads each frame was drawn on: the asked number, at most one a row (1 for the f32
+    /// renderers).
+    pub threads: usize,
     /// Pixels drawn per frame (the object's pixels).
     pub object_pixels: usize,
     /// Object pixels per second at the median frame time.
@@ -82,37 +87,52 @@ pub fn render_frame(
     let (w, h) = (scene.width, scene.height);
     let frame = Frame::new_sorted(&s, options, w, h, &mut buf.vertices, &mut buf.order)
         .map_err(|e| SceneError(format!("frame: {e}")))?;
-    let threads = threads.clamp(1, h);
+    let threads = band_count(h, threads);
     match &mut buf.depth {
         DepthBuffer::Bits32(d) => render_bands(&frame, &mut buf.colors, d, w, threads),
         DepthBuffer::Bits16(d) => render_bands(&frame, &mut buf.colors, d, w, threads),
     }
 }
 
-/// `frame` into `colors` and `depth` (rows of `w` pixels) in `threads` bands, one a thread.
+/// The bands `threads` threads draw a frame of `height` rows in: as many as asked, at most one
+/// a row, and at least one.
+pub fn band_count(height: usize, threads: usize) -> usize {
+    threads.clamp(1, height.max(1))
+}
+
+/// The rows of band `k` of `bands` (`bands` in `1..=height`): `height` rows split as evenly as
+/// possible, the first `height % bands` bands one row taller than the rest.
+fn band_rows(height: usize, bands: usize, k: usize) -> Range<usize> {
+    let (rows, taller) = (height / bands, height % bands);
+    let y0 = k * rows + k.min(taller);
+    y0..y0 + rows + usize::from(k < taller)
+}
+
+/// `frame` into `colors` and `depth` (rows of `w` pixels) in `bands` bands, one a thread
+/// (`bands` in `1..=frame.height()`).
 fn render_bands<D: Depth + Send>(
     frame: &Frame<'_, u32>,
-    colors: &mut [Rgb888],
-    depth: &mut [D],
+    mut colors: &mut [Rgb888],
+    mut depth: &mut [D],
     w: usize,
-    threads: usize,
+    bands: usize,
 ) -> Result<(), SceneError> {
-    if threads == 1 {
+    // Buffers not of the frame's size go to the core whole, which names the one that is wrong.
+    let n = frame.height() * w;
+    if bands == 1 || colors.len() != n || depth.len() != n {
         return frame
             .render(colors, depth)
             .map_err(|e| SceneError(format!("render: {e}")));
     }
-    let rows = frame.height().div_ceil(threads);
     std::thread::scope(|sc| {
-        let jobs: Vec<_> = colors
-            .chunks_mut(rows * w)
-            .zip(depth.chunks_mut(rows * w))
-            .enumerate()
-            .map(|(k, (c, d))| {
-                sc.spawn(move || {
-                    let y0 = k * rows;
-                    frame.render_band(y0..y0 + c.len() / w, c, d)
-                })
+        let jobs: Vec<_> = (0..bands)
+            .map(|k| {
+                let rows = band_rows(frame.height(), bands, k);
+                let (c, rest) = std::mem::take(&mut colors).split_at_mut(rows.len() * w);
+                colors = rest;
+                let (d, rest) = std::mem::take(&mut depth).split_at_mut(rows.len() * w);
+                depth = rest;
+                sc.spawn(move || frame.render_band(rows, c, d))
             })
             .collect();
         for j in jobs {
@@ -218,11 +238,16 @@ impl<'a> Runner<'a> {
         let error = compare(&image, reference);
         let object_pixels = image.covered.iter().filter(|&&c| c).count();
         let median = median(times);
+        let threads = match self {
+            Runner::Core { scene, threads, .. } => band_count(scene.height, *threads),
+            _ => 1,
+        };
         BenchResult {
             ms_median: median,
             ms_min: times.iter().copied().fold(f64::INFINITY, f64::min),
             ms_max: times.iter().copied().fold(0.0, f64::max),
             frames: times.len(),
+            threads,
             object_pixels,
             pixels_per_second: object_pixels as f64 / (median / 1e3),
             error,
@@ -504,4 +529,34 @@ pub fn growth(
         }
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every height split into every number of bands it allows: that many bands, none empty,
+    /// in order, covering every row once, their heights at most one row apart.
+    #[test]
+    fn bands_split_the_rows_evenly() {
+        for height in 1..=64 {
+            for bands in 1..=height {
+                let all: Vec<Range<usize>> =
+                    (0..bands).map(|k| band_rows(height, bands, k)).collect();
+                assert_eq!(all[0].start, 0);
+                assert_eq!(all[bands - 1].end, height);
+                assert!(all.windows(2).all(|p| p[0].end == p[1].start));
+                let (least, most) = all.iter().fold((usize::MAX, 0), |(a, b), r| {
+                    (a.min(r.len()), b.max(r.len()))
+                });
+                assert!(
+                    least >= 1 && most - least <= 1,
+                    "{height} rows, {bands} bands"
+                );
+            }
+        }
+        assert_eq!(band_count(512, 300), 300);
+        assert_eq!(band_count(16, 40), 16);
+        assert_eq!(band_count(16, 0), 1);
+    }
 }

@@ -120,7 +120,7 @@ enum Command {
         /// turn, and print the ratio of their times.
         #[arg(long, value_enum, conflicts_with_all = ["reference", "plain", "plot", "growth"])]
         against: Option<AgainstArg>,
-        /// Render each frame in this many horizontal bands on as many threads.
+        /// Render each frame in this many horizontal bands on as many threads (at most one a row).
         #[arg(long, default_value_t = 1)]
         threads: usize,
         /// Skip back faces.
@@ -567,9 +567,10 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             for p in &points {
                 let r = &p.result;
                 println!(
-                    "{name} {} {light} precision {} ({who}, {threads} thread{}{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
+                    "{name} {} {light} precision {} ({who}, {} thread{}{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
                     p.shader, p.precision,
-                    if threads == 1 { "" } else { "s" },
+                    r.threads,
+                    if r.threads == 1 { "" } else { "s" },
                     if depth_bits == DepthBits::Bits16 && renderer == Renderer::Core { ", 16-bit depth" } else { "" },
                     r.ms_median, r.ms_min, r.ms_max,
                     r.pixels_per_second / 1e6,

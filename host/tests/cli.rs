@@ -827,6 +827,30 @@ fn bench_times_the_plain_renderer() {
     assert!(err.contains("only the core renders in bands"), "{err}");
 }
 
+/// `bench --threads N` names the threads it drew on: N, or one a row where the frame has fewer
+/// rows than N; the JSON gives the same number.
+#[test]
+fn bench_names_the_threads_it_used() {
+    let json = dir("threads").join("bench.json");
+    for (threads, used) in [("5", "5 threads"), ("40", "16 threads"), ("1", "1 thread)")] {
+        let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(["bench", "--frames", "1", "--width", "24", "--height", "16"])
+            .args(["--threads", threads, "--json"])
+            .arg(&json)
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            out.contains(&format!("(fixed-point core, {used}")),
+            "{threads}: {out}"
+        );
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+        let n = used.split(' ').next().unwrap().parse::<u64>().unwrap();
+        assert_eq!(v[0]["result"]["threads"].as_u64(), Some(n), "{v}");
+    }
+}
+
 /// `bench --against R` times the core and R in one run, a frame of each in turn, and gives the
 /// ratio, as text and as JSON; a renderer it does not know, a sweep or threads are refused.
 #[test]

@@ -461,4 +461,21 @@ fn threaded_frames_are_bit_identical() {
             );
         }
     }
+    // Buffers sized for another image are refused on threads as on one, naming the buffer.
+    let mut shorter = scene.clone();
+    shorter.image = [200, 149];
+    let other = fixshade::CoreScene::from_desc(&shorter).unwrap();
+    let o = opts(
+        fixshade_core::Shading::Phong,
+        fixshade_core::Components::ALL,
+    );
+    for threads in [1, 2, 7] {
+        let mut wrong = fixshade::CoreBuffers::new(&other);
+        let e = fixshade::bench::render_frame(&core, o, &mut wrong, threads).unwrap_err();
+        assert!(
+            e.0.contains("29800 entries, 30000 needed"),
+            "{threads}: {}",
+            e.0
+        );
+    }
 }
