@@ -499,36 +499,61 @@ pub fn sphere_scene(triangles: usize) -> SceneDesc {
     crate::load::framed_scene(m)
 }
 
-/// Frame time as the triangle count grows (generated spheres at 512 x 512) and as the image
-/// grows (`desc` at 128 to 2048 pixels square): rows of (label, count, ms per frame).
+/// What `growth` grows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Growth {
+    /// The triangle count: generated spheres of about 1e3 to 1e6 triangles at 512 x 512.
+    Triangles,
+    /// The image: the scene at 128 x 128 to 2048 x 2048.
+    Size,
+}
+
+/// One row of a cost-growth table.
+#[derive(Clone, Debug, Serialize)]
+pub struct GrowthRow {
+    /// What grew: the triangles drawn, or the image's pixels.
+    pub count: usize,
+    /// The image's width and height.
+    pub image: [usize; 2],
+    /// The run's figures, its error among them.
+    pub result: BenchResult,
+}
+
+/// Frame time, with its error, as the triangle count or the image grows: one `cfg` run a row.
+/// `desc` is the scene that grows with [`Growth::Size`] (a sphere stands in for it with
+/// [`Growth::Triangles`]).
 pub fn growth(
     desc: &SceneDesc,
-    options: Options,
-    what: &str,
-    frames: usize,
-) -> Result<Vec<(String, usize, f64)>, SceneError> {
-    let mut rows = Vec::new();
-    let cfg = BenchConfig {
-        options,
-        renderer: Renderer::Core,
-        frames,
-        threads: 1,
-        depth_bits: DepthBits::Bits32,
+    cfg: BenchConfig,
+    what: Growth,
+) -> Result<Vec<GrowthRow>, SceneError> {
+    let scenes: Vec<(usize, SceneDesc)> = match what {
+        Growth::Triangles => [1_000usize, 10_000, 100_000, 1_000_000]
+            .into_iter()
+            .map(|n| {
+                let d = sphere_scene(n);
+                (d.triangles.len(), d)
+            })
+            .collect(),
+        Growth::Size => [128usize, 256, 512, 1024, 2048]
+            .into_iter()
+            .map(|n| {
+                let mut d = desc.clone();
+                d.image = [n, n];
+                (n * n, d)
+            })
+            .collect(),
     };
-    if what == "triangles" {
-        for n in [1_000usize, 10_000, 100_000, 1_000_000] {
-            let d = sphere_scene(n);
-            let t = d.triangles.len();
-            rows.push(("triangles".to_string(), t, bench(&d, cfg)?.ms_median));
-        }
-    } else {
-        for n in [128usize, 256, 512, 1024, 2048] {
-            let mut d = desc.clone();
-            d.image = [n, n];
-            rows.push(("pixels".to_string(), n * n, bench(&d, cfg)?.ms_median));
-        }
-    }
-    Ok(rows)
+    scenes
+        .into_iter()
+        .map(|(count, d)| {
+            Ok(GrowthRow {
+                count,
+                image: d.image,
+                result: bench(&d, cfg)?,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]

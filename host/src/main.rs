@@ -28,6 +28,25 @@ enum ShaderArg {
     Gouraud,
 }
 
+impl ShaderArg {
+    /// Its name in a report's line, and the core's shading.
+    fn named(self) -> (&'static str, Shading) {
+        match self {
+            ShaderArg::Phong => ("phong", Shading::Phong),
+            ShaderArg::Gouraud => ("gouraud", Shading::Gouraud),
+        }
+    }
+}
+
+/// What `bench --growth` grows.
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum GrowthArg {
+    /// The triangle count (generated spheres).
+    Triangles,
+    /// The image size.
+    Size,
+}
+
 /// The renderer `bench --against` times the core with.
 #[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
 enum AgainstArg {
@@ -136,10 +155,11 @@ enum Command {
         /// With a sweep: draw ms per frame against error (SVG) with the Pareto front ringed.
         #[arg(long, value_name = "FILE.svg")]
         plot: Option<PathBuf>,
-        /// Report how frame time grows: `triangles` (generated spheres of 1e3 to 1e6
-        /// triangles at 512x512) or `size` (the scene at 128x128 to 2048x2048).
-        #[arg(long, value_name = "triangles|size")]
-        growth: Option<String>,
+        /// Report how frame time grows, with its error: `triangles` (generated spheres of 1e3
+        /// to 1e6 triangles at 512x512, in place of a scene) or `size` (the scene at 128x128 to
+        /// 2048x2048).
+        #[arg(long, value_enum, conflicts_with_all = ["plot", "width", "height"])]
+        growth: Option<GrowthArg>,
         #[command(flatten)]
         size: ImageSize,
         /// Bits of the core's depth buffer entries: 32 or 16.
@@ -283,10 +303,7 @@ fn options(
     precision: Precision,
 ) -> Result<Options, SceneError> {
     Ok(Options {
-        shading: match shader {
-            ShaderArg::Phong => Shading::Phong,
-            ShaderArg::Gouraud => Shading::Gouraud,
-        },
+        shading: shader.named().1,
         components: parse_components(light)?,
         culling: if cull {
             Culling::BackFaces
@@ -435,29 +452,68 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             if let Some(path) = &json {
                 check_output(path, None)?;
             }
+            if growth.is_some() && precision == "all" {
+                return Err(SceneError(
+                    "--growth times one configuration: name one --precision".into(),
+                ));
+            }
+            if growth == Some(GrowthArg::Triangles) && scene.is_some() {
+                return Err(SceneError(
+                    "--growth triangles draws generated spheres: it takes no scene".into(),
+                ));
+            }
             let mut desc = load(scene.as_ref())?;
             resize(&mut desc, &size)?;
             warn_if_grid_coarse(&desc, scene.as_ref());
             if let Some(what) = growth {
-                if what != "triangles" && what != "size" {
-                    return Err(SceneError(format!(
-                        "--growth {what}: expected triangles or size"
-                    )));
-                }
-                let (_, pv) = fixshade::bench::precision_named(&precision)?;
-                let o = options(shader, &light, cull, pv)?;
+                let (pname, pv) = fixshade::bench::precision_named(&precision)?;
+                let cfg = fixshade::bench::BenchConfig {
+                    options: options(shader, &light, cull, pv)?,
+                    renderer,
+                    frames,
+                    threads,
+                    depth_bits,
+                };
+                let (what, unit) = match what {
+                    GrowthArg::Triangles => (fixshade::bench::Growth::Triangles, "triangle"),
+                    GrowthArg::Size => (fixshade::bench::Growth::Size, "pixel"),
+                };
+                let rows = fixshade::bench::growth(&desc, cfg, what)?;
                 println!(
-                    "| {} | ms/frame | ns per {} |",
-                    if what == "size" {
-                        "pixels"
+                    "{} {} {light} precision {pname} ({}{}), the median of {frames} frame{} a row:",
+                    if what == fixshade::bench::Growth::Size {
+                        scene_name(scene.as_ref())
                     } else {
-                        "triangles"
+                        "generated spheres".into()
                     },
-                    if what == "size" { "pixel" } else { "triangle" }
+                    shader.named().0,
+                    renderer.name(),
+                    if depth_bits == DepthBits::Bits16 && renderer == Renderer::Core {
+                        ", 16-bit depth"
+                    } else {
+                        ""
+                    },
+                    if frames == 1 { "" } else { "s" },
                 );
-                println!("|---|---|---|");
-                for (_, n, ms) in fixshade::bench::growth(&desc, o, &what, frames)? {
-                    println!("| {n} | {ms:.3} | {:.1} |", ms * 1e6 / n as f64);
+                println!("| {unit}s | image | threads | ms/frame | ns per {unit} | error mean | p99 | max |");
+                println!("|---|---|---|---|---|---|---|---|");
+                for row in &rows {
+                    let (r, [w, h]) = (&row.result, row.image);
+                    println!(
+                        "| {} | {w}x{h} | {} | {:.3} | {:.1} | {:.4} | {} | {} |",
+                        row.count,
+                        r.threads,
+                        r.ms_median,
+                        r.ms_median * 1e6 / row.count as f64,
+                        r.error.mean,
+                        r.error.p99,
+                        r.error.max
+                    );
+                }
+                if let Some(path) = json {
+                    let text = serde_json::to_string_pretty(&rows)
+                        .map_err(|e| SceneError(e.to_string()))?;
+                    write_file(&path, text.as_bytes())?;
                 }
                 return Ok(());
             }
@@ -495,7 +551,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 };
                 println!(
                     "{name} {} {light} precision {pname}, {frames} frames of each in turn:\n  {}\n  {}\n  time ratio {:.3} median (min {:.3}, max {:.3}): the core against the {}",
-                    if shader == ShaderArg::Phong { "phong" } else { "gouraud" },
+                    shader.named().0,
                     line(Renderer::Core, &r.first),
                     line(second, &r.second),
                     r.ratio_median, r.ratio_min, r.ratio_max,
@@ -515,12 +571,8 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     .collect()
             } else {
                 let (p, pv) = fixshade::bench::precision_named(&precision)?;
-                let s = if shader == ShaderArg::Phong {
-                    ("phong", Shading::Phong)
-                } else {
-                    ("gouraud", Shading::Gouraud)
-                };
-                vec![(p, pv, s.0, s.1)]
+                let (s, sv) = shader.named();
+                vec![(p, pv, s, sv)]
             };
             let bar = (configs.len() > 1).then(|| {
                 let b = indicatif::ProgressBar::new(configs.len() as u64);
@@ -607,8 +659,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             resize(&mut desc, &size)?;
             warn_if_grid_coarse(&desc, scene.as_ref());
             let shadings: Vec<(&str, Shading)> = match shader {
-                Some(ShaderArg::Phong) => vec![("phong", Shading::Phong)],
-                Some(ShaderArg::Gouraud) => vec![("gouraud", Shading::Gouraud)],
+                Some(s) => vec![s.named()],
                 None => FIGURES.to_vec(),
             };
             let components: Vec<(String, Components)> = match &light {

@@ -851,6 +851,80 @@ fn bench_names_the_threads_it_used() {
     }
 }
 
+/// `bench --growth` gives a row a size, each with its time and error, on the renderer, threads
+/// and depth bits asked, as text and JSON; what it would ignore is refused.
+#[test]
+fn bench_growth_rows_carry_their_error() {
+    let json = dir("growth").join("growth.json");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(["bench", "--frames", "1"])
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let j = json.to_str().unwrap();
+    let o = run(&[
+        "--growth",
+        "size",
+        "--threads",
+        "2",
+        "--depth-bits",
+        "16",
+        "--json",
+        j,
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("(fixed-point core, 16-bit depth)"), "{out}");
+    for (pixels, side) in [(16384, 128), (262144, 512), (4194304, 2048)] {
+        assert!(
+            out.contains(&format!("| {pixels} | {side}x{side} | 2 | ")),
+            "{out}"
+        );
+    }
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows = v.as_array().unwrap();
+    assert_eq!(rows.len(), 5, "{v}");
+    for r in rows {
+        let e = &r["result"]["error"];
+        assert!(
+            e["mean"].as_f64().unwrap() < 0.5 && e["max"].as_u64().is_some(),
+            "{r}"
+        );
+        assert_eq!(r["result"]["threads"].as_u64(), Some(2), "{r}");
+    }
+    let o = run(&["--growth", "triangles", "--plain"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        out.contains("generated spheres") && out.contains("(plain f32 renderer)"),
+        "{out}"
+    );
+    assert!(out.contains("| 999900 | 512x512 | 1 | "), "{out}");
+    for (bad, says) in [
+        (
+            &["--growth", "size", "--width", "64"][..],
+            "cannot be used with",
+        ),
+        (
+            &["--growth", "size", "--precision", "all"],
+            "name one --precision",
+        ),
+        (&["--growth", "triangles", "scene.obj"], "takes no scene"),
+        (
+            &["--growth", "size", "--plot", "x.svg"],
+            "cannot be used with",
+        ),
+        (&["--growth", "area"], "possible values: triangles, size"),
+    ] {
+        let o = run(bad);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {err}");
+        assert!(err.contains(says), "{bad:?}: {err}");
+    }
+}
+
 /// `bench --against R` times the core and R in one run, a frame of each in turn, and gives the
 /// ratio, as text and as JSON; a renderer it does not know, a sweep or threads are refused.
 #[test]
