@@ -108,11 +108,13 @@ enum Command {
         /// Output PNG.
         #[arg(short, long, default_value = "fixshade.png")]
         output: PathBuf,
-        /// Render with the f32 reference instead of the fixed-point core.
-        #[arg(long)]
+        /// Render with the f32 reference instead of the fixed-point core (the core's
+        /// --precision and --depth-bits do not apply to it).
+        #[arg(long, conflicts_with_all = ["precision", "depth_bits"])]
         reference: bool,
-        /// Write {gouraud,phong}-{ambient,diffuse,specular,all}.png and sheet.png into DIR.
-        #[arg(long, value_name = "DIR")]
+        /// Write {gouraud,phong}-{ambient,diffuse,specular,all}.png and sheet.png into DIR
+        /// (every shader and component: no -o, --shader or --light).
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["output", "shader", "light"])]
         figures: Option<PathBuf>,
     },
     /// Time frames (median, spread, pixels per second) with their error against the reference.
@@ -128,12 +130,13 @@ enum Command {
         /// Frames to time (one frame of work each).
         #[arg(long, default_value_t = 20)]
         frames: usize,
-        /// Time the f32 reference renderer instead of the core.
-        #[arg(long)]
+        /// Time the f32 reference renderer instead of the core (the core's --precision and
+        /// --depth-bits do not apply to it).
+        #[arg(long, conflicts_with_all = ["precision", "depth_bits"])]
         reference: bool,
         /// Time the plain f32 renderer (a straightforward z-buffer renderer, the speed
-        /// baseline) instead of the core.
-        #[arg(long, conflicts_with = "reference")]
+        /// baseline) instead of the core (nor to it).
+        #[arg(long, conflicts_with_all = ["reference", "precision", "depth_bits"])]
         plain: bool,
         /// Time the core and this renderer (plain or reference) in one run, a frame of each in
         /// turn, and print the ratio of their times.
@@ -480,19 +483,16 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 };
                 let rows = fixshade::bench::growth(&desc, cfg, what)?;
                 println!(
-                    "{} {} {light} precision {pname} ({}{}), the median of {frames} frame{} a row:",
+                    "{} {} {light}{} ({}{}), the median of {frames} frame{} a row:",
                     if what == fixshade::bench::Growth::Size {
                         scene_name(scene.as_ref())
                     } else {
                         "generated spheres".into()
                     },
                     shader.named().0,
+                    precision_words(renderer, pname),
                     renderer.name(),
-                    if depth_bits == DepthBits::Bits16 && renderer == Renderer::Core {
-                        ", 16-bit depth"
-                    } else {
-                        ""
-                    },
+                    depth_words(depth_bits),
                     if frames == 1 { "" } else { "s" },
                 );
                 println!("| {unit}s | image | threads | ms/frame | ns per {unit} | error mean | p99 | max |");
@@ -550,8 +550,9 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     )
                 };
                 println!(
-                    "{name} {} {light} precision {pname}, {frames} frames of each in turn:\n  {}\n  {}\n  time ratio {:.3} median (min {:.3}, max {:.3}): the core against the {}",
+                    "{name} {} {light} precision {pname}{}, {frames} frames of each in turn:\n  {}\n  {}\n  time ratio {:.3} median (min {:.3}, max {:.3}): the core against the {}",
                     shader.named().0,
+                    depth_words(depth_bits),
                     line(Renderer::Core, &r.first),
                     line(second, &r.second),
                     r.ratio_median, r.ratio_min, r.ratio_max,
@@ -619,11 +620,12 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             for p in &points {
                 let r = &p.result;
                 println!(
-                    "{name} {} {light} precision {} ({who}, {} thread{}{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
-                    p.shader, p.precision,
+                    "{name} {} {light}{} ({who}, {} thread{}{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
+                    p.shader,
+                    precision_words(renderer, &p.precision),
                     r.threads,
                     if r.threads == 1 { "" } else { "s" },
-                    if depth_bits == DepthBits::Bits16 && renderer == Renderer::Core { ", 16-bit depth" } else { "" },
+                    depth_words(depth_bits),
                     r.ms_median, r.ms_min, r.ms_max,
                     r.pixels_per_second / 1e6,
                     r.error.mean, r.error.p99, r.error.max, r.error.off16, r.error.object_pixels,
@@ -741,6 +743,24 @@ fn warn_if_grid_coarse(desc: &SceneDesc, scene: Option<&PathBuf>) {
 }
 
 /// Overrides the image size, checked like a scene's own.
+/// How a bench line names the precision: only the core has precision configurations.
+fn precision_words(renderer: Renderer, name: &str) -> String {
+    if renderer == Renderer::Core {
+        format!(" precision {name}")
+    } else {
+        String::new()
+    }
+}
+
+/// How a bench line names the core's depth buffer when it is not the 32-bit default (the f32
+/// renderers refuse `--depth-bits`).
+fn depth_words(bits: DepthBits) -> &'static str {
+    match bits {
+        DepthBits::Bits16 => ", 16-bit depth",
+        DepthBits::Bits32 => "",
+    }
+}
+
 fn resize(desc: &mut SceneDesc, size: &ImageSize) -> Result<(), SceneError> {
     if let Some(w) = size.width {
         desc.image[0] = w;

@@ -617,6 +617,53 @@ fn other_bad_invocations() {
     assert!(left.is_empty(), "{left:?} written despite the error");
 }
 
+/// An option that would be ignored is refused instead: the core's precision and depth bits for
+/// the f32 renderers, and one image's output, shader and light for the report's figures. An
+/// f32 renderer's bench line names no precision.
+#[test]
+fn options_that_would_be_ignored_are_refused() {
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_fixshade"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let figs = dir("ignored").join("figures");
+    let figs = figs.to_str().unwrap();
+    for args in [
+        &["render", "--reference", "--precision", "fast"][..],
+        &["render", "--reference", "--depth-bits", "16"],
+        &["render", "--figures", figs, "-o", "x.png"],
+        &["render", "--figures", figs, "--shader", "gouraud"],
+        &["render", "--figures", figs, "--light", "ambient"],
+        &["bench", "--reference", "--precision", "all"],
+        &["bench", "--reference", "--depth-bits", "16"],
+        &["bench", "--plain", "--precision", "affine"],
+        &["bench", "--plain", "--depth-bits", "16"],
+    ] {
+        let o = run(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("cannot be used with"), "{args:?}: {err}");
+    }
+    assert!(
+        !Path::new(figs).exists(),
+        "figures written despite the error"
+    );
+    for (renderer, who) in [
+        ("--reference", "f32 reference"),
+        ("--plain", "plain f32 renderer"),
+    ] {
+        let o = run(&["bench", renderer, "--frames", "1", "--width", "16"]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            out.contains(&format!("phong all ({who}, 1 thread)")),
+            "{out}"
+        );
+    }
+}
+
 /// `compare --depth-bits 16` renders the built-in scene through a 16-bit depth buffer within
 /// tolerance, `render --depth-bits 16` writes its image, and `bench --depth-bits 16` times it.
 #[test]
