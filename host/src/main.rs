@@ -213,7 +213,8 @@ enum Command {
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
-        /// Write an error heat map PNG.
+        /// Write an error heat map PNG of the last configuration compared (Phong, all
+        /// components, when every one is).
         #[arg(long, value_name = "OUT.png")]
         diff: Option<PathBuf>,
         /// Bits of the core's depth buffer entries: 32 or 16.
@@ -672,7 +673,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     .collect(),
             };
             let name = scene_name(scene.as_ref());
-            let mut rows = Vec::new();
+            let (mut rows, mut last) = (Vec::new(), None);
             for &(sname, shading) in &shadings {
                 for (cname, comps) in &components {
                     let o = Options {
@@ -688,11 +689,6 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     let core = core_image_with_depth(&desc, o, depth_bits)?;
                     let reference = reference_image(&desc, o)?;
                     let stats = compare(&core, &reference);
-                    if let Some(path) = &diff {
-                        // One map: the last configuration compared (all components of the last
-                        // shader by default).
-                        save_png(&heat_map(&core, &reference), path)?;
-                    }
                     if !json {
                         println!(
                             "{name} {sname:<7} {cname:<8} mean {:.4}  p99 {}  max {:>3}  PSNR {:>5.1} dB  off>16 {:>4}  object pixels {}  {}",
@@ -706,7 +702,11 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                         );
                     }
                     rows.push(stats_json(sname, cname, &stats));
+                    last = Some((core, reference));
                 }
+            }
+            if let (Some(path), Some((core, reference))) = (&diff, &last) {
+                save_png(&heat_map(core, reference), path)?;
             }
             if json {
                 println!("{}", serde_json::json!({ "scene": name, "results": rows }));

@@ -664,6 +664,33 @@ fn options_that_would_be_ignored_are_refused() {
     }
 }
 
+/// `compare --diff` writes one heat map, the last configuration's (Phong, all components): the
+/// image's size, the object's pixels marked, and some pixels of the `fast` precision's error.
+#[test]
+fn compare_writes_the_last_configurations_heat_map() {
+    let png = dir("diff").join("map.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
+        .args([
+            "compare",
+            "--width",
+            "48",
+            "--height",
+            "36",
+            "--precision",
+            "fast",
+        ])
+        .arg("--diff")
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let map = image::open(&png).unwrap().to_rgb8();
+    assert_eq!(map.dimensions(), (48, 36));
+    let object = map.pixels().filter(|p| p[0] >= 24).count();
+    let off = map.pixels().filter(|p| p[0] > 24).count();
+    assert!(object > 100 && off > 0, "{object} object pixels, {off} off");
+}
+
 /// `compare --depth-bits 16` renders the built-in scene through a 16-bit depth buffer within
 /// tolerance, `render --depth-bits 16` writes its image, and `bench --depth-bits 16` times it.
 #[test]
