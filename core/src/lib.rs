@@ -181,19 +181,26 @@ use embedded_graphics_core::primitives::Rectangle;
 
 /// Sends a rendered band (`colors`, `width` pixels per row, starting at row `first_row`) to an
 /// embedded-graphics draw target with one `fill_contiguous`, as a display driver takes it.
+/// Whole rows only: colours after the last whole row are not sent. Rows and columns past the
+/// coordinates a target has (`i32::MAX`) are clipped, as the target clips any pixel outside it.
 pub fn draw_band<D: DrawTarget>(
     target: &mut D,
     colors: &[D::Color],
     width: usize,
     first_row: usize,
 ) -> Result<(), D::Error> {
-    if width == 0 {
+    // The band's corners as coordinates: its top row and its width (each at most i32::MAX, so
+    // that its right column, width - 1, is one too).
+    let (Ok(top), Ok(columns)) = (i32::try_from(first_row), i32::try_from(width)) else {
+        return Ok(());
+    };
+    if columns == 0 {
         return Ok(());
     }
-    let rows = colors.len() / width;
-    let area = Rectangle::new(
-        Point::new(0, first_row as i32),
-        Size::new(width as u32, rows as u32),
-    );
+    // Its rows, at most i32::MAX - top, so that its bottom row, top + rows - 1, is below i32::MAX.
+    let rows = i32::try_from(colors.len() / width)
+        .unwrap_or(i32::MAX)
+        .min(i32::MAX - top);
+    let area = Rectangle::new(Point::new(0, top), Size::new(columns as u32, rows as u32));
     target.fill_contiguous(&area, colors.iter().copied())
 }

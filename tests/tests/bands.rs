@@ -133,6 +133,36 @@ fn bands_drive_a_draw_target() {
     assert!(display.pixels == full);
 }
 
+/// `draw_band` sends whole rows only, and clips a band whose rows lie past any target's
+/// coordinates instead of drawing it elsewhere (a row number past `u32::MAX` once wrapped to a
+/// row near the top).
+#[test]
+fn draw_band_sends_whole_rows_and_clips_far_rows() {
+    let blank = Rgb565::new(0, 0, 0);
+    let c = Rgb565::new(31, 0, 0);
+    let mut display = Display {
+        size: Size::new(8, 4),
+        pixels: vec![blank; 32],
+        draws: 0,
+    };
+    // Two whole rows and three colours more, from row 1: rows 1 and 2 drawn.
+    draw_band(&mut display, &[c; 19], 8, 1).unwrap();
+    let drawn: Vec<bool> = display.pixels.iter().map(|&p| p == c).collect();
+    let expect: Vec<bool> = (0..32).map(|i| (8..24).contains(&i)).collect();
+    assert_eq!(drawn, expect);
+    display.pixels.fill(blank);
+    // Rows from the last coordinates on, and 2^32 + 1 where a `usize` holds it.
+    let past_u32 = usize::try_from((1u64 << 32) + 1).ok();
+    let far = [i32::MAX as usize - 1, i32::MAX as usize, usize::MAX];
+    for first_row in far.into_iter().chain(past_u32) {
+        draw_band(&mut display, &[c; 16], 8, first_row).unwrap();
+    }
+    // A width past i32::MAX, and no width.
+    draw_band(&mut display, &[c; 16], usize::MAX, 0).unwrap();
+    draw_band(&mut display, &[c; 16], 0, 0).unwrap();
+    assert!(display.pixels.iter().all(|&p| p == blank));
+}
+
 /// A cached frame of `s` and its whole image (colours, depth).
 fn cached_frame<'a>(
     s: &'a fixshade_core::Scene<'a, u32>,
