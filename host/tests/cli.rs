@@ -670,16 +670,8 @@ fn options_that_would_be_ignored_are_refused() {
 fn compare_writes_the_last_configurations_heat_map() {
     let png = dir("diff").join("map.png");
     let o = Command::new(env!("CARGO_BIN_EXE_fixshade"))
-        .args([
-            "compare",
-            "--width",
-            "48",
-            "--height",
-            "36",
-            "--precision",
-            "fast",
-        ])
-        .arg("--diff")
+        .args(["compare", "--width", "48", "--height", "36"])
+        .args(["--precision", "fast", "--diff"])
         .arg(&png)
         .output()
         .unwrap();
