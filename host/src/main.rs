@@ -484,7 +484,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                 };
                 let rows = fixshade::bench::growth(&desc, cfg, what)?;
                 println!(
-                    "{} {} {light}{} ({}{}), the median of {frames} frame{} a row:",
+                    "{} {} {light}{} ({}{}), the median of {} a row:",
                     if what == fixshade::bench::Growth::Size {
                         scene_name(scene.as_ref())
                     } else {
@@ -494,7 +494,7 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     precision_words(renderer, pname),
                     renderer.name(),
                     depth_words(depth_bits),
-                    if frames == 1 { "" } else { "s" },
+                    counted(frames, "frame"),
                 );
                 println!("| {unit}s | image | threads | ms/frame | ns per {unit} | error mean | p99 | max |");
                 println!("|---|---|---|---|---|---|---|---|");
@@ -551,9 +551,10 @@ fn run(cli: Cli) -> Result<(), SceneError> {
                     )
                 };
                 println!(
-                    "{name} {} {light} precision {pname}{}, {frames} frames of each in turn:\n  {}\n  {}\n  time ratio {:.3} median (min {:.3}, max {:.3}): the core against the {}",
+                    "{name} {} {light} precision {pname}{}, {} of each in turn:\n  {}\n  {}\n  time ratio {:.3} median (min {:.3}, max {:.3}): the core against the {}",
                     shader.named().0,
                     depth_words(depth_bits),
+                    counted(frames, "frame"),
                     line(Renderer::Core, &r.first),
                     line(second, &r.second),
                     r.ratio_median, r.ratio_min, r.ratio_max,
@@ -621,13 +622,13 @@ fn run(cli: Cli) -> Result<(), SceneError> {
             for p in &points {
                 let r = &p.result;
                 println!(
-                    "{name} {} {light}{} ({who}, {} thread{}{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {frames} frames), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
+                    "{name} {} {light}{} ({who}, {}{}): {:.3} ms/frame median (min {:.3}, max {:.3}, {}), {:.1} M object pixels/s; error mean {:.4} p99 {} max {} off>16 {} of {} pixels{}",
                     p.shader,
                     precision_words(renderer, &p.precision),
-                    r.threads,
-                    if r.threads == 1 { "" } else { "s" },
+                    counted(r.threads, "thread"),
                     depth_words(depth_bits),
                     r.ms_median, r.ms_min, r.ms_max,
+                    counted(frames, "frame"),
                     r.pixels_per_second / 1e6,
                     r.error.mean, r.error.p99, r.error.max, r.error.off16, r.error.object_pixels,
                     if points.len() > 1 && p.pareto { "  [Pareto]" } else { "" }
@@ -743,6 +744,11 @@ fn warn_if_grid_coarse(desc: &SceneDesc, scene: Option<&PathBuf>) {
 }
 
 /// Overrides the image size, checked like a scene's own.
+/// `n` of `noun`, as a line says it: "1 frame", "20 frames".
+fn counted(n: usize, noun: &str) -> String {
+    format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
+}
+
 /// How a bench line names the precision: only the core has precision configurations.
 fn precision_words(renderer: Renderer, name: &str) -> String {
     if renderer == Renderer::Core {

@@ -911,6 +911,7 @@ fn bench_names_the_threads_it_used() {
             out.contains(&format!("(fixed-point core, {used}")),
             "{threads}: {out}"
         );
+        assert!(out.contains(", 1 frame), "), "{out}");
         let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
         let n = used.split(' ').next().unwrap().parse::<u64>().unwrap();
         assert_eq!(v[0]["result"]["threads"].as_u64(), Some(n), "{v}");
