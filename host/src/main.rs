@@ -743,7 +743,6 @@ fn warn_if_grid_coarse(desc: &SceneDesc, scene: Option<&PathBuf>) {
     }
 }
 
-/// Overrides the image size, checked like a scene's own.
 /// `n` of `noun`, as a line says it: "1 frame", "20 frames".
 fn counted(n: usize, noun: &str) -> String {
     format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
@@ -767,6 +766,7 @@ fn depth_words(bits: DepthBits) -> &'static str {
     }
 }
 
+/// Overrides the image size, checked like a scene's own.
 fn resize(desc: &mut SceneDesc, size: &ImageSize) -> Result<(), SceneError> {
     if let Some(w) = size.width {
         desc.image[0] = w;
