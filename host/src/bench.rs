@@ -527,26 +527,26 @@ pub fn growth(
     cfg: BenchConfig,
     what: Growth,
 ) -> Result<Vec<GrowthRow>, SceneError> {
-    let scenes: Vec<(usize, SceneDesc)> = match what {
-        Growth::Triangles => [1_000usize, 10_000, 100_000, 1_000_000]
-            .into_iter()
-            .map(|n| {
-                let d = sphere_scene(n);
-                (d.triangles.len(), d)
-            })
-            .collect(),
-        Growth::Size => [128usize, 256, 512, 1024, 2048]
-            .into_iter()
-            .map(|n| {
-                let mut d = desc.clone();
-                d.image = [n, n];
-                (n * n, d)
-            })
-            .collect(),
+    // Each row's scene is made when it is timed: the largest sphere alone holds 36 MB (500 940
+    // vertices of f64 positions and colours, 999 900 triangles of u32 indices).
+    let sizes: &[usize] = match what {
+        Growth::Triangles => &[1_000, 10_000, 100_000, 1_000_000],
+        Growth::Size => &[128, 256, 512, 1024, 2048],
     };
-    scenes
-        .into_iter()
-        .map(|(count, d)| {
+    sizes
+        .iter()
+        .map(|&n| {
+            let (count, d) = match what {
+                Growth::Triangles => {
+                    let d = sphere_scene(n);
+                    (d.triangles.len(), d)
+                }
+                Growth::Size => {
+                    let mut d = desc.clone();
+                    d.image = [n, n];
+                    (n * n, d)
+                }
+            };
             Ok(GrowthRow {
                 count,
                 image: d.image,
